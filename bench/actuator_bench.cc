@@ -1,4 +1,4 @@
-// One EvaluateActuator call (inflow and flapping solved to 1e-10) for a single
+// One EvaluateActuator call (inflow and flapping solved to the default 1e-8) for a single
 // rotor and a two-rotor case at the default 40 radial x 72 azimuthal elements;
 // the coaxial case with each inflow model and rigid or articulated blades; and
 // a whole layer-1 trim of cases/paper-5.32-coaxial.yaml (BM_CoaxialTrim).

@@ -6,7 +6,10 @@
 // differ at order phi^2, which sets the tolerances below (stated per test).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "tests/aero/test_cases.h"
@@ -202,6 +205,56 @@ TEST(ActuatorPhysics, Naca0012CloseToLinearBeforeStall) {
   const double naca = EvaluateOne(SingleRotorCase(rotor), Controls(0.0, Deg(6.0)), FineOptions())
                           .thrust_coefficient;
   EXPECT_NEAR(naca / linear, 1.0, 0.01);
+}
+
+// The default solve tolerances (1e-8 on every inflow ratio and flap angle,
+// converged when the next Newton step is smaller) against a solve to 1e-13,
+// on a coaxial pair of articulated naca0012 rotors in 30 m/s forward flight
+// (the configuration of bench/actuator_bench.cc BM_Coaxial) with each inflow
+// model. The stopping rule leaves a state error of about the last step, so a
+// load error of about dC/dlambda * 1e-8 ~ 1e-9. Tolerance 1e-9 on each of the
+// six total coefficients (the shipped cases' tightest trim tolerance is 1e-7,
+// a 0.1 deg forward difference moves them by ~1e-5) and 1e-8 rad on beta.
+TEST(ActuatorPhysics, DefaultSolveToleranceBoundsTheLoadError) {
+  RotorSpec upper = TheoryRotor();
+  upper.root_cutout = 0.15;
+  upper.twist_linear_rad = Deg(-8.0);
+  upper.airfoil.kind = AirfoilSpec::Kind::kBuiltin;
+  upper.airfoil.name = "naca0012";
+  upper.flap = FlapModel::kArticulated;
+  upper.hinge_offset = 0.05;
+  upper.lock_number = 8.0;
+  RotorSpec lower = upper;
+  lower.rotation = Rotation::kCw;
+  lower.hub_m = {0.0, -0.8, 0.0};
+  CaseSpec c = SingleRotorCase(upper, 30.0);
+  c.rotors = {upper, lower};
+  c.reference.point_m = {0.0, -0.5, 0.0};
+  const RotorControls u = Controls(Deg(5.0), Deg(10.0), Deg(1.3), Deg(-4.4));
+  const RotorControls l = Controls(Deg(5.0), Deg(10.0), Deg(1.3), Deg(4.0));
+  for (InflowKind inflow : {InflowKind::kUniform, InflowKind::kLinear, InflowKind::kBemt}) {
+    ActuatorOptions defaults;
+    defaults.inflow = inflow;
+    ActuatorOptions tight = defaults;
+    tight.inflow_tolerance = 1e-13;
+    tight.flap_tolerance_rad = 1e-13;
+    const absl::StatusOr<ActuatorResult> a = EvaluateActuator(c, {u, l}, defaults);
+    const absl::StatusOr<ActuatorResult> b = EvaluateActuator(c, {u, l}, tight);
+    ASSERT_TRUE(a.ok() && b.ok());
+    ASSERT_TRUE(a->converged && b->converged);
+    const std::array<double, 6> x = a->total.AsArray(), y = b->total.AsArray();
+    double worst = 0;
+    for (int k = 0; k < 6; ++k) worst = std::max(worst, std::abs(x[k] - y[k]));
+    EXPECT_LT(worst, 1e-9) << "inflow " << static_cast<int>(inflow);
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_NEAR(a->rotors[i].beta1c_rad, b->rotors[i].beta1c_rad, 1e-8);
+      EXPECT_NEAR(a->rotors[i].beta1s_rad, b->rotors[i].beta1s_rad, 1e-8);
+    }
+    std::printf("inflow %d: max total-coefficient difference %.2e, sweeps %d + %d vs %d + %d\n",
+                static_cast<int>(inflow), worst, a->rotors[0].inflow_iterations,
+                a->rotors[1].inflow_iterations, b->rotors[0].inflow_iterations,
+                b->rotors[1].inflow_iterations);
+  }
 }
 
 }  // namespace

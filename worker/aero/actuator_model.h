@@ -53,9 +53,9 @@ struct ActuatorOptions {
   // (articulated rotors) the flap angles at the azimuth stations; one
   // iteration = one blade-element sweep of the rotor.
   int max_inflow_iterations = 200;    // sweeps per rotor, >= 1
-  double inflow_tolerance = 1e-10;    // on lambda: converged when the next step is smaller, > 0
+  double inflow_tolerance = 1e-8;     // on lambda: converged when the next step is smaller, > 0
   double inflow_relaxation = 0.5;     // relaxed fixed-point fallback steps, in (0, 1]
-  double flap_tolerance_rad = 1e-10;  // on beta: converged when the next step is smaller, > 0
+  double flap_tolerance_rad = 1e-8;   // on beta: converged when the next step is smaller, > 0
 };
 
 // Which share of the elements this process computes, and how partial sums
