@@ -17,7 +17,7 @@ void CoordinatorSession::Start() {
   heartbeat_ = std::thread([this] {
     std::unique_lock lock(mu_);
     while (!stopping_) {
-      cv_.wait_for(lock, std::chrono::seconds(1), [&] { return stopping_; });
+      stop_cv_.wait_for(lock, std::chrono::seconds(1), [&] { return stopping_; });
       if (stopping_) break;
       lock.unlock();
       v1::WorkerMessage m;
@@ -66,6 +66,7 @@ void CoordinatorSession::Stop() {
     stopping_ = true;
   }
   cv_.notify_all();
+  stop_cv_.notify_all();
   std::lock_guard lock(write_mu_);
   if (context_) context_->TryCancel();
 }
@@ -129,7 +130,7 @@ void CoordinatorSession::Loop() {
         } else if (msg.has_cancellation()) {
           cancelled_.insert(msg.cancellation().evaluation_id());
         }
-        cv_.notify_all();
+        cv_.notify_one();  // only Next() waits on it while connected
       }
     }
     {
@@ -144,6 +145,7 @@ void CoordinatorSession::Loop() {
     if (options_.exit_on_disconnect) stopping_ = true;
     if (stopping_) {
       cv_.notify_all();
+      stop_cv_.notify_all();
       return;
     }
     std::cerr << "trim-worker " << options_.name << ": coordinator stream ended ("

@@ -56,7 +56,9 @@ class CoordinatorSession {
   std::thread thread_;
   std::thread heartbeat_;
   std::mutex mu_;
-  std::condition_variable cv_;
+  std::condition_variable cv_;       // work queued, or stopping (Next and the reconnect wait)
+  std::condition_variable stop_cv_;  // stopping only (the heartbeat thread): a message
+                                     // arriving must not wake the heartbeat thread too
   std::deque<v1::Assignment> queue_;
   std::set<std::string> cancelled_;
   bool stopping_ = false;
