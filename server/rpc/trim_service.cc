@@ -4,6 +4,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "server/rpc/status_convert.h"
+#include "server/rpc/worker_session.h"
 
 namespace rotortrim::server {
 
@@ -95,44 +96,9 @@ grpc::Status TrimService::InvalidateEvaluations(grpc::ServerContext*,
   return grpc::Status::OK;
 }
 
-grpc::Status TrimService::WorkerSession(
-    grpc::ServerContext* ctx,
-    grpc::ServerReaderWriter<v1::CoordinatorMessage, v1::WorkerMessage>* stream) {
-  v1::WorkerMessage msg;
-  if (!stream->Read(&msg)) return grpc::Status::OK;
-  if (!msg.has_hello()) {
-    return ToGrpc(absl::InvalidArgumentError("worker session: first message must be hello"));
-  }
-  // Writes come from job threads and the pool, one at a time per stream, and
-  // never after this handler returns (the stream is gone then).
-  struct Writer {
-    std::mutex mu;
-    bool alive = true;
-  };
-  auto writer = std::make_shared<Writer>();
-  const int64_t id = pool_->Register(
-      msg.hello(), ctx->peer(),
-      [stream, writer](const v1::CoordinatorMessage& m) {
-        std::lock_guard lock(writer->mu);
-        return writer->alive && stream->Write(m);
-      },
-      [ctx, writer] {
-        std::lock_guard lock(writer->mu);
-        if (writer->alive) ctx->TryCancel();
-      });
-  while (stream->Read(&msg)) {
-    if (msg.has_result()) {
-      pool_->OnResult(id, msg.result());
-    } else {
-      pool_->OnHeartbeat(id);
-    }
-  }
-  {
-    std::lock_guard lock(writer->mu);
-    writer->alive = false;
-  }
-  pool_->Unregister(id);
-  return grpc::Status::OK;
+grpc::ServerBidiReactor<v1::WorkerMessage, v1::CoordinatorMessage>* TrimService::WorkerSession(
+    grpc::CallbackServerContext* ctx) {
+  return new WorkerSessionReactor(ctx, pool_);
 }
 
 }  // namespace rotortrim::server

@@ -9,7 +9,10 @@
 
 namespace rotortrim::server {
 
-class TrimService final : public v1::TrimCoordinator::Service {
+// WorkerSession is served by a callback reactor (server/rpc/worker_session.h);
+// the other methods are synchronous.
+class TrimService final
+    : public v1::TrimCoordinator::WithCallbackMethod_WorkerSession<v1::TrimCoordinator::Service> {
  public:
   TrimService(JobManager* jobs, WorkerPool* pool, store::EvaluationStore* store)
       : jobs_(jobs), pool_(pool), store_(store) {}
@@ -29,9 +32,8 @@ class TrimService final : public v1::TrimCoordinator::Service {
                            v1::ListWorkersResponse*) override;
   grpc::Status InvalidateEvaluations(grpc::ServerContext*, const v1::InvalidateEvaluationsRequest*,
                                      v1::InvalidateEvaluationsResponse*) override;
-  grpc::Status WorkerSession(
-      grpc::ServerContext*,
-      grpc::ServerReaderWriter<v1::CoordinatorMessage, v1::WorkerMessage>*) override;
+  grpc::ServerBidiReactor<v1::WorkerMessage, v1::CoordinatorMessage>* WorkerSession(
+      grpc::CallbackServerContext* ctx) override;
 
  private:
   JobManager* jobs_;
