@@ -2,6 +2,13 @@
 // (no physics, ~no compute) through a real trimd with K local MPI workers,
 // then the store's query speed on a large table. Prints figures:
 //   service_bench [--workers 4] [--jobs 200] [--concurrent 16] [--rows 1000000]
+//                 [--rate R]
+// Without --rate the load is closed-loop: `concurrent` clients each submit
+// their next job when the previous one finished (throughput at saturation).
+// With --rate R the load is open-loop: job k is submitted at t0 + k * 23 / R
+// (about 23 evaluations per job, so about R evaluations/s offered), by whichever of
+// `concurrent` clients is free; the latency is then that at R/s, and the
+// bench reports how late the submissions ran against that schedule.
 #include <grpcpp/grpcpp.h>
 #include <sqlite3.h>
 #include <stdlib.h>
@@ -9,6 +16,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <thread>
 #include <vector>
@@ -22,6 +30,11 @@ using namespace rotortrim;
 using Clock = std::chrono::steady_clock;
 
 namespace {
+
+// Evaluations of one Job(k), about: 22.8 on average (measured; 5-6 Newton
+// iterations of N + 1 = 4 points). Only sets the open-loop schedule; the
+// figures printed are the achieved ones.
+constexpr double kEvaluationsPerJob = 23.0;
 
 v1::TrimRequest Job(int k) {
   v1::TrimRequest req;
@@ -64,6 +77,7 @@ int main(int argc, char** argv) {
   const int jobs = Arg(argc, argv, "--jobs", 200);
   const int concurrent = Arg(argc, argv, "--concurrent", 16);
   const int rows = Arg(argc, argv, "--rows", 1'000'000);
+  const int rate = Arg(argc, argv, "--rate", 0);  // evaluations/s offered; 0: closed loop
   setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
   setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
   char tmpl[] = "/tmp/rotortrim-bench-XXXXXX";
@@ -80,11 +94,23 @@ int main(int argc, char** argv) {
 
     // Submit `jobs` jobs, keeping `concurrent` running; wait on each with a watch.
     std::atomic<int> next{0}, evaluations{0}, failed{0};
+    std::atomic<int64_t> max_late_us{0};
     const auto t0 = Clock::now();
     std::vector<std::thread> clients;
     for (int c = 0; c < concurrent; ++c) {
       clients.emplace_back([&] {
         for (int k = next++; k < jobs; k = next++) {
+          if (rate > 0) {
+            // Open loop: job k's submission time is fixed by the schedule.
+            const auto due = t0 + std::chrono::microseconds(
+                                      static_cast<int64_t>(k * kEvaluationsPerJob * 1e6 / rate));
+            std::this_thread::sleep_until(due);
+            const int64_t late =
+                std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - due).count();
+            int64_t seen = max_late_us.load();
+            while (late > seen && !max_late_us.compare_exchange_weak(seen, late)) {
+            }
+          }
           grpc::ClientContext sctx;
           v1::SubmitTrimResponse sresp;
           if (!stub->SubmitTrim(&sctx, Job(k), &sresp).ok()) {
@@ -130,6 +156,10 @@ int main(int argc, char** argv) {
         "end-to-end: %d jobs (%d concurrent), %d workers, %d evaluations in %.2f s = %.0f "
         "evaluations/s, %d failed\n",
         jobs, concurrent, workers, evaluations.load(), wall, evaluations / wall, failed.load());
+    if (rate > 0) {
+      std::printf("open loop: %d evaluations/s offered, submissions at most %.1f ms late\n", rate,
+                  max_late_us.load() / 1e3);
+    }
     std::printf(
         "added latency per evaluation (dispatch -> recorded - compute): p50 %.3f ms, p99 "
         "%.3f ms, max %.3f ms (n = %zu)\n",
@@ -178,6 +208,10 @@ int main(int argc, char** argv) {
         "max %.2f ms (fill %.1f s)\n",
         rows, Percentile(ms, 0.5), Percentile(ms, 1.0), fill);
   }
-  std::filesystem::remove_all(dir);
+  if (std::getenv("ROTORTRIM_BENCH_KEEP") != nullptr) {
+    std::printf("store kept in %s\n", store.c_str());
+  } else {
+    std::filesystem::remove_all(dir);
+  }
   return 0;
 }
