@@ -10,10 +10,27 @@ int64_t NowUs() {
              std::chrono::system_clock::now().time_since_epoch())
       .count();
 }
+// How soon the idle thread takes the reading over from one that runs an
+// assignment: the delay before a cancellation of a running assignment is
+// read (the issue allows a second), and the idle thread's wake-up rate.
+constexpr std::chrono::milliseconds kTakeOverPeriod{50};
 }  // namespace
 
-void CoordinatorSession::Start() {
-  thread_ = std::thread([this] { Loop(); });
+CoordinatorSession::~CoordinatorSession() {
+  Stop();
+  if (second_.joinable()) second_.join();
+  if (heartbeat_.joinable()) heartbeat_.join();
+}
+
+void CoordinatorSession::Serve(RunFn run) {
+  run_ = std::move(run);
+  grpc::ChannelArguments args;
+  args.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS, 10'000);
+  args.SetInt(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 5'000);
+  args.SetInt(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  args.SetMaxReceiveMessageSize(64 << 20);
+  stub_ = v1::TrimCoordinator::NewStub(
+      grpc::CreateCustomChannel(options_.coordinator, grpc::InsecureChannelCredentials(), args));
   heartbeat_ = std::thread([this] {
     std::unique_lock lock(mu_);
     while (!stopping_) {
@@ -26,6 +43,129 @@ void CoordinatorSession::Start() {
       lock.lock();
     }
   });
+  second_ = std::thread([this] { Role(options_.run_on_any_thread); });
+  Role(true);
+  second_.join();
+  heartbeat_.join();
+  Disconnect();  // a stream still open at the stop
+}
+
+void CoordinatorSession::Role(bool may_run) {
+  std::unique_lock lock(mu_);
+  while (true) {
+    if (stopping_) return;
+    std::optional<v1::Assignment> a;
+    if (may_run && !running_ && !queue_.empty()) {
+      a = std::move(queue_.front());
+      queue_.pop_front();
+    } else if (reading_) {
+      // Woken for queued work or stop; otherwise look again after
+      // kTakeOverPeriod, to take the reading over from a thread that left it
+      // to run an assignment (so that its cancellation is read).
+      cv_.wait_for(lock, kTakeOverPeriod);
+      continue;
+    } else {
+      reading_ = true;
+      a = ReadUntilAssignment(lock, may_run);
+      // Released without waking the other thread: a short assignment is
+      // over before it would take the reading, and this thread reads on.
+      reading_ = false;
+      if (!a) {
+        cv_.notify_all();
+        continue;
+      }
+    }
+    if (cancelled_.erase(a->evaluation_id()) > 0) continue;  // cancelled before it started
+    running_ = true;
+    lock.unlock();
+    SendResult(run_(*a));
+    lock.lock();
+    running_ = false;
+  }
+}
+
+std::optional<v1::Assignment> CoordinatorSession::ReadUntilAssignment(
+    std::unique_lock<std::mutex>& lock, bool may_run) {
+  while (!stopping_) {
+    if (stream_ == nullptr) {  // only the reading thread changes stream_
+      lock.unlock();
+      if (!Connect()) Disconnect();
+      lock.lock();
+      continue;
+    }
+    Stream* stream = stream_.get();
+    lock.unlock();
+    v1::CoordinatorMessage msg;
+    const bool ok = stream->Read(&msg);
+    if (!ok) {
+      Disconnect();
+      lock.lock();
+      continue;
+    }
+    lock.lock();
+    backoff_ = std::chrono::milliseconds(100);  // the coordinator answered
+    if (msg.has_assignment()) {
+      if (may_run && !running_) return std::move(*msg.mutable_assignment());
+      queue_.push_back(std::move(*msg.mutable_assignment()));
+      cv_.notify_all();
+    } else if (msg.has_cancellation()) {
+      cancelled_.insert(msg.cancellation().evaluation_id());
+    }
+  }
+  return std::nullopt;
+}
+
+bool CoordinatorSession::Connect() {
+  {
+    // Publish the context first: opening the stream blocks until the
+    // coordinator answers, and Stop() must be able to cancel that wait.
+    std::lock_guard w(write_mu_);
+    std::lock_guard l(mu_);
+    if (stopping_) return false;
+    context_ = std::make_unique<grpc::ClientContext>();
+    // A worker that lives and dies with its coordinator fails fast when the
+    // coordinator is gone; others wait for it to come (back).
+    context_->set_wait_for_ready(!options_.exit_on_disconnect);
+  }
+  std::unique_ptr<Stream> stream = stub_->WorkerSession(context_.get());
+  {
+    std::lock_guard w(write_mu_);
+    stream_ = std::move(stream);
+  }
+  v1::WorkerMessage hello;
+  v1::WorkerHello* h = hello.mutable_hello();
+  h->set_name(options_.name);
+  for (const auto& m : options_.models) h->add_models(m);
+  h->set_ranks(options_.ranks);
+  h->set_build_id(options_.build_id);
+  return Write(hello);
+}
+
+void CoordinatorSession::Disconnect() {
+  std::unique_ptr<grpc::ClientContext> context;  // outlives the stream
+  std::unique_ptr<Stream> stream;
+  {
+    std::lock_guard w(write_mu_);
+    context = std::move(context_);
+    stream = std::move(stream_);
+  }
+  grpc::Status status;
+  if (stream != nullptr) {
+    stream->WritesDone();
+    status = stream->Finish();
+  }
+  std::unique_lock lock(mu_);
+  queue_.clear();  // the coordinator re-queues what this session held
+  if (options_.exit_on_disconnect) stopping_ = true;
+  if (stopping_) {
+    cv_.notify_all();
+    stop_cv_.notify_all();
+    return;
+  }
+  std::cerr << "trim-worker " << options_.name << ": coordinator stream ended ("
+            << status.error_message() << "); reconnecting in " << backoff_.count() << " ms\n";
+  stop_cv_.wait_for(lock, backoff_, [&] { return stopping_; });
+  backoff_ = std::min(backoff_ * 2, std::chrono::milliseconds(5000));
 }
 
 bool CoordinatorSession::Write(const v1::WorkerMessage& m) {
@@ -48,18 +188,6 @@ bool CoordinatorSession::IsCancelled(const std::string& evaluation_id) {
   return stopping_ || cancelled_.count(evaluation_id) > 0;
 }
 
-std::optional<v1::Assignment> CoordinatorSession::Next() {
-  std::unique_lock lock(mu_);
-  while (true) {
-    cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
-    if (stopping_) return std::nullopt;
-    v1::Assignment a = std::move(queue_.front());
-    queue_.pop_front();
-    if (cancelled_.erase(a.evaluation_id())) continue;  // cancelled before it started
-    return a;
-  }
-}
-
 void CoordinatorSession::Stop() {
   {
     std::lock_guard lock(mu_);
@@ -69,90 +197,6 @@ void CoordinatorSession::Stop() {
   stop_cv_.notify_all();
   std::lock_guard lock(write_mu_);
   if (context_) context_->TryCancel();
-}
-
-void CoordinatorSession::Join() {
-  Stop();
-  if (thread_.joinable()) thread_.join();
-  if (heartbeat_.joinable()) heartbeat_.join();
-}
-
-void CoordinatorSession::Loop() {
-  grpc::ChannelArguments args;
-  args.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS, 10'000);
-  args.SetInt(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 5'000);
-  args.SetInt(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
-  args.SetMaxReceiveMessageSize(64 << 20);
-  auto channel =
-      grpc::CreateCustomChannel(options_.coordinator, grpc::InsecureChannelCredentials(), args);
-  auto stub = v1::TrimCoordinator::NewStub(channel);
-  std::chrono::milliseconds backoff(100);
-  while (true) {
-    {
-      std::lock_guard lock(mu_);
-      if (stopping_) return;
-    }
-    grpc::ClientContext ctx;
-    // A worker that lives and dies with its coordinator fails fast when the
-    // coordinator is gone; others wait for it to come (back).
-    ctx.set_wait_for_ready(!options_.exit_on_disconnect);
-    std::unique_ptr<grpc::ClientReaderWriter<v1::WorkerMessage, v1::CoordinatorMessage>> stream;
-    {
-      // Publish the context first: opening the stream blocks until the
-      // coordinator answers, and Stop() must be able to cancel that wait.
-      std::lock_guard lock(write_mu_);
-      std::lock_guard l2(mu_);
-      if (stopping_) return;
-      context_ = &ctx;
-    }
-    stream = stub->WorkerSession(&ctx);
-    {
-      std::lock_guard lock(write_mu_);
-      stream_ = stream.get();
-    }
-    v1::WorkerMessage hello;
-    v1::WorkerHello* h = hello.mutable_hello();
-    h->set_name(options_.name);
-    for (const auto& m : options_.models) h->add_models(m);
-    h->set_ranks(options_.ranks);
-    h->set_build_id(options_.build_id);
-    bool connected = false;
-    if (Write(hello)) {
-      v1::CoordinatorMessage msg;
-      while (stream->Read(&msg)) {
-        if (!connected) {
-          connected = true;
-          backoff = std::chrono::milliseconds(100);
-        }
-        std::lock_guard lock(mu_);
-        if (msg.has_assignment()) {
-          queue_.push_back(std::move(*msg.mutable_assignment()));
-        } else if (msg.has_cancellation()) {
-          cancelled_.insert(msg.cancellation().evaluation_id());
-        }
-        cv_.notify_one();  // only Next() waits on it while connected
-      }
-    }
-    {
-      std::lock_guard lock(write_mu_);
-      stream_ = nullptr;
-      context_ = nullptr;
-    }
-    stream->WritesDone();
-    const grpc::Status status = stream->Finish();
-    std::unique_lock lock(mu_);
-    queue_.clear();  // the coordinator re-queues what this session held
-    if (options_.exit_on_disconnect) stopping_ = true;
-    if (stopping_) {
-      cv_.notify_all();
-      stop_cv_.notify_all();
-      return;
-    }
-    std::cerr << "trim-worker " << options_.name << ": coordinator stream ended ("
-              << status.error_message() << "); reconnecting in " << backoff.count() << " ms\n";
-    cv_.wait_for(lock, backoff, [&] { return stopping_; });
-    backoff = std::min(backoff * 2, std::chrono::milliseconds(5000));
-  }
 }
 
 }  // namespace rotortrim::worker

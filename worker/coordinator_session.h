@@ -1,14 +1,22 @@
 // Rank 0's link to trimd: dials the coordinator (compute nodes need no
-// inbound port), holds the WorkerSession stream, queues the assignments it
+// inbound port), holds the WorkerSession stream, runs the assignments it
 // receives, sends results and a heartbeat every second, and reconnects with
 // exponential backoff when the stream drops.
+//
+// Two threads share the stream's reading: the one that reads an assignment
+// runs it at once (no hand-off between threads on the way from the socket to
+// the model) and leaves the reading free; it reads on itself after a short
+// assignment, and during a long one the other thread takes the reading over
+// within 50 ms, to read cancellations. Assignments never run concurrently:
+// one that arrives while the other thread is still running (a deadline
+// re-dispatch) waits in a queue for it.
 #pragma once
 
 #include <grpcpp/grpcpp.h>
 
-#include <atomic>
 #include <condition_variable>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -28,44 +36,68 @@ struct SessionOptions {
   int ranks = 1;
   std::string build_id;
   bool exit_on_disconnect = false;  // end the session when the stream drops
+  // Whether `run` may be called from the session's second thread (the MPI
+  // thread level allows MPI calls from it, or the job has one rank). If
+  // false, only the thread that called Serve() runs assignments.
+  bool run_on_any_thread = true;
 };
 
 class CoordinatorSession {
  public:
-  explicit CoordinatorSession(SessionOptions options) : options_(std::move(options)) {}
-  ~CoordinatorSession() { Join(); }
+  using RunFn = std::function<v1::EvaluationResult(const v1::Assignment&)>;
 
-  void Start();
-  // Blocks until an assignment arrives (returns it) or Stop() (nullopt).
-  std::optional<v1::Assignment> Next();
-  // Sends a result on the current stream; dropped if the stream is gone (the
-  // coordinator re-queues evaluations of a lost worker).
-  void SendResult(const v1::EvaluationResult& result);
-  // True once the coordinator cancelled this evaluation.
+  explicit CoordinatorSession(SessionOptions options) : options_(std::move(options)) {}
+  ~CoordinatorSession();
+
+  // Serves assignments until Stop(): each is passed to `run` (one at a time,
+  // on this thread or the session's second one) and its result sent back.
+  // Returns once both threads are done; call once.
+  void Serve(RunFn run);
+  // True once the coordinator cancelled this evaluation (or the session is
+  // stopping).
   bool IsCancelled(const std::string& evaluation_id);
   // Asks the session to end (any thread, idempotent, does not block).
   void Stop();
-  // Stop() and wait for the session's threads (one thread only).
-  void Join();
 
  private:
-  void Loop();
+  using Stream = grpc::ClientReaderWriter<v1::WorkerMessage, v1::CoordinatorMessage>;
+
+  // One serving thread: takes the reading in turn, runs what it reads.
+  void Role(bool may_run);
+  // Reads (opening the stream first if needed) until an assignment this
+  // thread should run arrives, or stop. Called with the reading taken and
+  // `lock` held; returns with it held.
+  std::optional<v1::Assignment> ReadUntilAssignment(std::unique_lock<std::mutex>& lock,
+                                                    bool may_run);
+  // Opens the stream and says hello; false if that failed (lock not held).
+  bool Connect();
+  // Ends the current stream (lock not held); waits the backoff unless stopping.
+  void Disconnect();
   bool Write(const v1::WorkerMessage& m);
+  void SendResult(const v1::EvaluationResult& result);
 
   const SessionOptions options_;
-  std::thread thread_;
+  RunFn run_;
+  std::unique_ptr<v1::TrimCoordinator::Stub> stub_;
+  std::thread second_;
   std::thread heartbeat_;
+
   std::mutex mu_;
-  std::condition_variable cv_;       // work queued, or stopping (Next and the reconnect wait)
-  std::condition_variable stop_cv_;  // stopping only (the heartbeat thread): a message
-                                     // arriving must not wake the heartbeat thread too
-  std::deque<v1::Assignment> queue_;
+  std::condition_variable cv_;        // the reading became free, work queued, or stopping
+  std::condition_variable stop_cv_;   // stopping only (heartbeat and backoff waits)
+  bool reading_ = false;              // a thread holds the reading
+  bool running_ = false;              // a thread runs an assignment
+  std::deque<v1::Assignment> queue_;  // read while the other thread was running one
   std::set<std::string> cancelled_;
   bool stopping_ = false;
-  // Current stream, guarded by mu_ (writes serialized by write_mu_).
+  std::chrono::milliseconds backoff_{100};
+
+  // The current stream. Created and destroyed only by the thread holding the
+  // reading; the pointers are changed under write_mu_, which also serializes
+  // writes (results, heartbeats) from the other threads.
   std::mutex write_mu_;
-  grpc::ClientContext* context_ = nullptr;
-  grpc::ClientReaderWriter<v1::WorkerMessage, v1::CoordinatorMessage>* stream_ = nullptr;
+  std::unique_ptr<grpc::ClientContext> context_;
+  std::unique_ptr<Stream> stream_;
 };
 
 }  // namespace rotortrim::worker

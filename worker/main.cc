@@ -7,7 +7,10 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <functional>
 #include <iostream>
+#include <optional>
+#include <string>
 #include <thread>
 
 #include "worker/coordinator_session.h"
@@ -17,6 +20,22 @@
 #ifndef ROTORTRIM_BUILD_ID
 #define ROTORTRIM_BUILD_ID "unknown"
 #endif
+
+namespace {
+// One assignment as broadcast bytes, on any rank (the same outcome on all).
+rotortrim::v1::EvaluationResult RunCommand(const std::string& command,
+                                           const rotortrim::aero::Partition& partition,
+                                           const std::function<bool()>& cancelled) {
+  rotortrim::v1::Assignment assignment;
+  if (!assignment.ParseFromString(command)) {
+    rotortrim::v1::EvaluationResult result;
+    result.set_ok(false);
+    result.set_error("worker could not parse the assignment");
+    return result;
+  }
+  return rotortrim::worker::Evaluate(assignment, partition, cancelled);
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   // Block termination signals in every thread; a dedicated thread on rank 0
@@ -28,8 +47,11 @@ int main(int argc, char** argv) {
   pthread_sigmask(SIG_BLOCK, &sigs, nullptr);
   signal(SIGPIPE, SIG_IGN);
 
+  // SERIALIZED lets rank 0 run an assignment on whichever of its two session
+  // threads read it (worker/coordinator_session.h); with FUNNELED only the
+  // main thread runs them (one hand-off more per assignment).
   int provided = 0;
-  MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+  MPI_Init_thread(&argc, &argv, MPI_THREAD_SERIALIZED, &provided);
   if (provided < MPI_THREAD_FUNNELED) {
     std::cerr << "trim-worker: MPI library provides thread level " << provided
               << ", MPI_THREAD_FUNNELED needed\n";
@@ -57,8 +79,7 @@ int main(int argc, char** argv) {
     name = std::string(host) + ":" + std::to_string(getpid());
   }
 
-  std::unique_ptr<rotortrim::worker::CoordinatorSession> session;
-  std::thread signal_thread;
+  const rotortrim::aero::Partition partition = mpi.MakePartition();
   if (mpi.rank() == 0) {
     rotortrim::worker::SessionOptions o;
     o.coordinator = coordinator;
@@ -67,44 +88,29 @@ int main(int argc, char** argv) {
     o.ranks = mpi.size();
     o.build_id = ROTORTRIM_BUILD_ID;
     o.exit_on_disconnect = exit_on_disconnect;
-    session = std::make_unique<rotortrim::worker::CoordinatorSession>(o);
-    session->Start();
-    signal_thread = std::thread([&] {
+    o.run_on_any_thread = mpi.size() == 1 || provided >= MPI_THREAD_SERIALIZED;
+    rotortrim::worker::CoordinatorSession session(o);
+    std::thread signal_thread([&] {
       int sig = 0;
       sigwait(&sigs, &sig);
-      session->Stop();
+      session.Stop();
     });
-  }
-
-  const rotortrim::aero::Partition partition = mpi.MakePartition();
-  while (true) {
-    std::optional<std::string> command;
-    if (mpi.rank() == 0) {
-      std::optional<rotortrim::v1::Assignment> a = session->Next();
-      if (a) command = a->SerializeAsString();
-    }
-    command = mpi.Broadcast(command);
-    if (!command) break;
-    rotortrim::v1::Assignment assignment;
-    rotortrim::v1::EvaluationResult result;
-    if (!assignment.ParseFromString(*command)) {
-      result.set_ok(false);
-      result.set_error("worker could not parse the assignment");
-    } else {
-      std::function<bool()> cancelled;
-      if (mpi.rank() == 0) {
-        cancelled = [&] { return session->IsCancelled(assignment.evaluation_id()); };
-      }
-      result = rotortrim::worker::Evaluate(assignment, partition, cancelled);
-    }
-    if (mpi.rank() == 0) session->SendResult(result);
-  }
-  if (mpi.rank() == 0) {
-    session->Join();
+    // Each assignment: broadcast to the other ranks and computed by all, every
+    // rank from the same bytes.
+    session.Serve([&](const rotortrim::v1::Assignment& a) {
+      const std::string command = a.SerializeAsString();
+      mpi.Broadcast(command);
+      return RunCommand(command, partition, [&] { return session.IsCancelled(a.evaluation_id()); });
+    });
+    mpi.Broadcast(std::nullopt);  // the other ranks stop
     // The signal thread may still be in sigwait if the stop came otherwise.
-    if (signal_thread.joinable()) {
-      pthread_kill(signal_thread.native_handle(), SIGTERM);
-      signal_thread.join();
+    pthread_kill(signal_thread.native_handle(), SIGTERM);
+    signal_thread.join();
+  } else {
+    while (true) {
+      const std::optional<std::string> command = mpi.Broadcast(std::nullopt);
+      if (!command) break;
+      (void)RunCommand(*command, partition, {});
     }
   }
   MPI_Finalize();
