@@ -316,6 +316,46 @@ TEST_F(FaultTest, CancelStopsTheJobAndItsInFlightEvaluations) {
   EXPECT_EQ(next.status(), v1::JOB_STATUS_CONVERGED);
 }
 
+// An evaluation that outlives its layer's deadline is cancelled on the
+// worker and dispatched again, up to the pool's 3 attempts, each recorded;
+// then the job fails naming the evaluation and the deadline. The worker
+// dropped each cancelled attempt: the next job runs on it at once.
+TEST_F(FaultTest, EvaluationPastItsDeadlineIsCancelledRetriedThenFailsTheJob) {
+  StartTrimd();
+  StartWorker("wA");
+  StartWorker("wB");
+  WaitWorkers(2);
+  v1::TrimRequest req = AnalyticJob(60'000);  // each attempt would hold 60 s
+  req.mutable_layers(0)->set_deadline_s(0.3);
+  req.set_no_reuse(true);
+  const std::string id = Submit(req);
+  const v1::Job job = Watch(id);
+  ASSERT_EQ(job.status(), v1::JOB_STATUS_FAILED);
+  EXPECT_NE(job.message().find("deadline"), std::string::npos) << job.message();
+  EXPECT_NE(job.message().find("attempt 3 of 3"), std::string::npos) << job.message();
+  EXPECT_NE(job.message().find("no result within 300 ms"), std::string::npos) << job.message();
+
+  const auto attempts = Query(
+      "SELECT a.evaluation_id, a.attempt, a.outcome, a.worker FROM evaluation_attempts a JOIN "
+      "evaluations e ON e.id = a.evaluation_id WHERE e.job_id = '" +
+      id + "' ORDER BY a.evaluation_id, a.attempt");
+  std::map<std::string, std::vector<std::string>> outcomes;
+  for (const auto& row : attempts) outcomes[row.at("evaluation_id")].push_back(row.at("outcome"));
+  ASSERT_FALSE(outcomes.empty());
+  bool three = false;
+  for (const auto& [evaluation, o] : outcomes) {
+    for (const std::string& x : o) EXPECT_EQ(x, "deadline") << evaluation;
+    EXPECT_LE(o.size(), 3u) << evaluation;
+    three = three || o.size() == 3;
+  }
+  EXPECT_TRUE(three) << "no evaluation used its three attempts";
+  EXPECT_TRUE(
+      Query("SELECT id FROM evaluations WHERE job_id = '" + id + "' AND status IN (1, 2)").empty());
+
+  const v1::Job next = Watch(Submit(AnalyticJob(0)));
+  EXPECT_EQ(next.status(), v1::JOB_STATUS_CONVERGED) << next.message();
+}
+
 // An unsteady evaluation that would march for minutes, on a worker of two
 // ranks: cancel reaches both ranks (they agree at a time step) and the
 // worker takes the next job at once.
