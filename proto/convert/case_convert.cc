@@ -627,6 +627,14 @@ absl::StatusOr<ValidatedRequest> ValidateRequest(const v1::TrimRequest& request)
       auto o = ActuatorOptionsFromProto(l, field);
       if (!o.ok()) return o.status();
     }
+    if (ls.model != "analytic" && (l.analytic_delay_ms() != 0 || !l.analytic_error().empty())) {
+      return Bad(field + (l.analytic_delay_ms() != 0 ? ".analytic_delay_ms" : ".analytic_error"),
+                 absl::StrCat("only for the analytic test model, not '", ls.model, "'"));
+    }
+    if (l.analytic_delay_ms() < 0) {
+      return Bad(field + ".analytic_delay_ms",
+                 absl::StrCat("must be >= 0 (got ", l.analytic_delay_ms(), ")"));
+    }
     if (ls.model == "unsteady") {
       auto o = UnsteadyOptionsFromProto(l, field);
       if (!o.ok()) return o.status();

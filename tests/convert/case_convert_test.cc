@@ -383,6 +383,13 @@ TEST(ValidateRequest, RejectsBadLayerSettingsNamingTheField) {
        "layers[0].unsteady: unsteady settings given for the 'analytic' model"},
       {[](v1::Layer* l) { l->set_model("vortex"); },
        "layers[0].model: unknown model 'vortex' (known: actuator, unsteady, analytic)"},
+      {[](v1::Layer* l) { l->set_analytic_delay_ms(-5); },
+       "layers[0].analytic_delay_ms: must be >= 0 (got -5)"},
+      {[](v1::Layer* l) {
+         l->set_model("actuator");
+         l->set_analytic_error("boom");
+       },
+       "layers[0].analytic_error: only for the analytic test model, not 'actuator'"},
   };
   for (const Case& c : cases) {
     v1::TrimRequest req = Coaxial();

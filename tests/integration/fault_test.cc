@@ -356,6 +356,42 @@ TEST_F(FaultTest, EvaluationPastItsDeadlineIsCancelledRetriedThenFailsTheJob) {
   EXPECT_EQ(next.status(), v1::JOB_STATUS_CONVERGED) << next.message();
 }
 
+// A worker that answers with an error: the attempt is recorded with the
+// worker's message and the evaluation is dispatched again, up to 3 attempts;
+// when every attempt fails the job fails with that message.
+TEST_F(FaultTest, FailedEvaluationIsRetriedThenFailsTheJobWithTheWorkersMessage) {
+  StartTrimd();
+  StartWorker("wA");
+  StartWorker("wB");
+  WaitWorkers(2);
+  v1::TrimRequest req = AnalyticJob(0);
+  req.mutable_layers(0)->set_analytic_error("synthetic model failure");
+  req.set_no_reuse(true);
+  const std::string id = Submit(req);
+  const v1::Job job = Watch(id);
+  ASSERT_EQ(job.status(), v1::JOB_STATUS_FAILED);
+  EXPECT_NE(job.message().find("synthetic model failure"), std::string::npos) << job.message();
+  EXPECT_NE(job.message().find("attempt 3 of 3"), std::string::npos) << job.message();
+
+  const auto attempts = Query(
+      "SELECT a.evaluation_id, a.outcome, a.message FROM evaluation_attempts a JOIN "
+      "evaluations e ON e.id = a.evaluation_id WHERE e.job_id = '" +
+      id + "' ORDER BY a.evaluation_id, a.attempt");
+  std::map<std::string, int> per_evaluation;
+  for (const auto& row : attempts) {
+    ++per_evaluation[row.at("evaluation_id")];
+    EXPECT_EQ(row.at("outcome"), "failed");
+    EXPECT_NE(row.at("message").find("synthetic model failure"), std::string::npos)
+        << row.at("message");
+  }
+  ASSERT_FALSE(per_evaluation.empty());
+  for (const auto& [evaluation, n] : per_evaluation) EXPECT_EQ(n, 3) << evaluation;
+  const auto failed = Query("SELECT message FROM evaluations WHERE job_id = '" + id +
+                            "' AND status = " + std::to_string(v1::EVALUATION_STATUS_FAILED));
+  ASSERT_FALSE(failed.empty());
+  EXPECT_NE(failed[0].at("message").find("synthetic model failure"), std::string::npos);
+}
+
 // An unsteady evaluation that would march for minutes, on a worker of two
 // ranks: cancel reaches both ranks (they agree at a time step) and the
 // worker takes the next job at once.
