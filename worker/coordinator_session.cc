@@ -75,10 +75,10 @@ void CoordinatorSession::Role(bool may_run) {
         continue;
       }
     }
-    if (cancelled_.erase(a->evaluation_id()) > 0) continue;  // cancelled before it started
+    if (TakeCancellationLocked(*a)) continue;  // cancelled before it started
     running_ = true;
     lock.unlock();
-    SendResult(run_(*a));
+    SendResult(*a, run_(*a));
     lock.lock();
     running_ = false;
   }
@@ -109,7 +109,7 @@ std::optional<v1::Assignment> CoordinatorSession::ReadUntilAssignment(
       queue_.push_back(std::move(*msg.mutable_assignment()));
       cv_.notify_all();
     } else if (msg.has_cancellation()) {
-      cancelled_.insert(msg.cancellation().evaluation_id());
+      cancelled_.emplace(msg.cancellation().evaluation_id(), msg.cancellation().attempt());
     }
   }
   return std::nullopt;
@@ -173,19 +173,27 @@ bool CoordinatorSession::Write(const v1::WorkerMessage& m) {
   return stream_ != nullptr && stream_->Write(m);
 }
 
-void CoordinatorSession::SendResult(const v1::EvaluationResult& result) {
+bool CoordinatorSession::TakeCancellationLocked(const v1::Assignment& a) {
+  const bool mine = cancelled_.erase({a.evaluation_id(), a.attempt()}) > 0;
+  const bool any = cancelled_.erase({a.evaluation_id(), 0}) > 0;
+  return mine || any;
+}
+
+void CoordinatorSession::SendResult(const v1::Assignment& assignment,
+                                    const v1::EvaluationResult& result) {
   {
     std::lock_guard lock(mu_);
-    cancelled_.erase(result.evaluation_id());
+    TakeCancellationLocked(assignment);  // read too late to matter
   }
   v1::WorkerMessage m;
   *m.mutable_result() = result;
   Write(m);
 }
 
-bool CoordinatorSession::IsCancelled(const std::string& evaluation_id) {
+bool CoordinatorSession::IsCancelled(const v1::Assignment& a) {
   std::lock_guard lock(mu_);
-  return stopping_ || cancelled_.count(evaluation_id) > 0;
+  return stopping_ || cancelled_.count({a.evaluation_id(), a.attempt()}) > 0 ||
+         cancelled_.count({a.evaluation_id(), 0}) > 0;
 }
 
 void CoordinatorSession::Stop() {

@@ -23,6 +23,7 @@
 #include <set>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "rotortrim/v1/trim.grpc.pb.h"
@@ -53,9 +54,9 @@ class CoordinatorSession {
   // on this thread or the session's second one) and its result sent back.
   // Returns once both threads are done; call once.
   void Serve(RunFn run);
-  // True once the coordinator cancelled this evaluation (or the session is
-  // stopping).
-  bool IsCancelled(const std::string& evaluation_id);
+  // True once the coordinator cancelled this dispatch of the evaluation (or
+  // the session is stopping).
+  bool IsCancelled(const v1::Assignment& assignment);
   // Asks the session to end (any thread, idempotent, does not block).
   void Stop();
 
@@ -74,7 +75,10 @@ class CoordinatorSession {
   // Ends the current stream (lock not held); waits the backoff unless stopping.
   void Disconnect();
   bool Write(const v1::WorkerMessage& m);
-  void SendResult(const v1::EvaluationResult& result);
+  void SendResult(const v1::Assignment& assignment, const v1::EvaluationResult& result);
+  // Consumes a cancellation of this dispatch (or of every dispatch) if one
+  // was read. Lock held.
+  bool TakeCancellationLocked(const v1::Assignment& assignment);
 
   const SessionOptions options_;
   RunFn run_;
@@ -88,7 +92,7 @@ class CoordinatorSession {
   bool reading_ = false;              // a thread holds the reading
   bool running_ = false;              // a thread runs an assignment
   std::deque<v1::Assignment> queue_;  // read while the other thread was running one
-  std::set<std::string> cancelled_;
+  std::set<std::pair<std::string, int>> cancelled_;  // (evaluation id, attempt; 0: any)
   bool stopping_ = false;
   std::chrono::milliseconds backoff_{100};
 

@@ -100,7 +100,7 @@ int main(int argc, char** argv) {
     session.Serve([&](const rotortrim::v1::Assignment& a) {
       const std::string command = a.SerializeAsString();
       mpi.Broadcast(command);
-      return RunCommand(command, partition, [&] { return session.IsCancelled(a.evaluation_id()); });
+      return RunCommand(command, partition, [&] { return session.IsCancelled(a); });
     });
     mpi.Broadcast(std::nullopt);  // the other ranks stop
     // The signal thread may still be in sigwait if the stop came otherwise.

@@ -162,6 +162,7 @@ void WorkerPool::CancelJob(const std::string& job_id) {
       if (w.busy && w.current.task.job_id == job_id) {
         v1::CoordinatorMessage m;
         m.mutable_cancellation()->set_evaluation_id(w.current.task.assignment.evaluation_id());
+        m.mutable_cancellation()->set_attempt(w.current.attempts);
         cancels.emplace_back(w.send, m);
         EndAttemptLocked(w, "cancelled", "job cancelled", d);
       }
@@ -228,6 +229,7 @@ void WorkerPool::MatchLocked(Deferred& d) {
       Sending s;
       s.send = w.send;
       *s.message.mutable_assignment() = w.current.task.assignment;
+      s.message.mutable_assignment()->set_attempt(w.current.attempts);
       s.info = w.info;
       s.attempt = w.current.attempts;
       s.on_dispatch = w.current.task.on_dispatch;
@@ -255,6 +257,7 @@ void WorkerPool::Monitor() {
       if (w.busy && now - w.started > w.current.task.deadline) {
         v1::CoordinatorMessage m;
         m.mutable_cancellation()->set_evaluation_id(w.current.task.assignment.evaluation_id());
+        m.mutable_cancellation()->set_attempt(w.current.attempts);
         cancels.emplace_back(w.send, m);
         EndAttemptLocked(w, "deadline",
                          absl::StrCat("no result within ", w.current.task.deadline.count(), " ms"),
