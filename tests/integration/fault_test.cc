@@ -137,6 +137,28 @@ class FaultTest : public ::testing::Test {
     sqlite3_close(db);
     return rows;
   }
+  // Runs `req` (without reuse) on two fresh workers; the job as it ended and
+  // the attempts of its evaluations, in order.
+  struct Outcome {
+    v1::Job job;
+    std::vector<std::map<std::string, std::string>> attempts;
+  };
+  Outcome RunOnTwoWorkers(v1::TrimRequest req) {
+    StartTrimd();
+    StartWorker("wA");
+    StartWorker("wB");
+    WaitWorkers(2);
+    req.set_no_reuse(true);
+    const std::string id = Submit(req);
+    Outcome out;
+    out.job = Watch(id);
+    EXPECT_EQ(out.job.id(), id);
+    out.attempts = Query(
+        "SELECT a.evaluation_id, a.attempt, a.outcome, a.message, a.worker FROM "
+        "evaluation_attempts a JOIN evaluations e ON e.id = a.evaluation_id WHERE e.job_id = '" +
+        id + "' ORDER BY a.evaluation_id, a.attempt");
+    return out;
+  }
   static std::map<std::string, double> Controls(const v1::Job& job) {
     std::map<std::string, double> out;
     for (const auto& c : job.controls()) out[c.name()] = c.value_deg();
@@ -321,24 +343,14 @@ TEST_F(FaultTest, CancelStopsTheJobAndItsInFlightEvaluations) {
 // then the job fails naming the evaluation and the deadline. The worker
 // dropped each cancelled attempt: the next job runs on it at once.
 TEST_F(FaultTest, EvaluationPastItsDeadlineIsCancelledRetriedThenFailsTheJob) {
-  StartTrimd();
-  StartWorker("wA");
-  StartWorker("wB");
-  WaitWorkers(2);
   v1::TrimRequest req = AnalyticJob(60'000);  // each attempt would hold 60 s
   req.mutable_layers(0)->set_deadline_s(0.3);
-  req.set_no_reuse(true);
-  const std::string id = Submit(req);
-  const v1::Job job = Watch(id);
+  const auto [job, attempts] = RunOnTwoWorkers(req);
   ASSERT_EQ(job.status(), v1::JOB_STATUS_FAILED);
   EXPECT_NE(job.message().find("deadline"), std::string::npos) << job.message();
   EXPECT_NE(job.message().find("attempt 3 of 3"), std::string::npos) << job.message();
   EXPECT_NE(job.message().find("no result within 300 ms"), std::string::npos) << job.message();
 
-  const auto attempts = Query(
-      "SELECT a.evaluation_id, a.attempt, a.outcome, a.worker FROM evaluation_attempts a JOIN "
-      "evaluations e ON e.id = a.evaluation_id WHERE e.job_id = '" +
-      id + "' ORDER BY a.evaluation_id, a.attempt");
   std::map<std::string, std::vector<std::string>> outcomes;
   for (const auto& row : attempts) outcomes[row.at("evaluation_id")].push_back(row.at("outcome"));
   ASSERT_FALSE(outcomes.empty());
@@ -350,7 +362,8 @@ TEST_F(FaultTest, EvaluationPastItsDeadlineIsCancelledRetriedThenFailsTheJob) {
   }
   EXPECT_TRUE(three) << "no evaluation used its three attempts";
   EXPECT_TRUE(
-      Query("SELECT id FROM evaluations WHERE job_id = '" + id + "' AND status IN (1, 2)").empty());
+      Query("SELECT id FROM evaluations WHERE job_id = '" + job.id() + "' AND status IN (1, 2)")
+          .empty());
 
   const v1::Job next = Watch(Submit(AnalyticJob(0)));
   EXPECT_EQ(next.status(), v1::JOB_STATUS_CONVERGED) << next.message();
@@ -360,23 +373,13 @@ TEST_F(FaultTest, EvaluationPastItsDeadlineIsCancelledRetriedThenFailsTheJob) {
 // worker's message and the evaluation is dispatched again, up to 3 attempts;
 // when every attempt fails the job fails with that message.
 TEST_F(FaultTest, FailedEvaluationIsRetriedThenFailsTheJobWithTheWorkersMessage) {
-  StartTrimd();
-  StartWorker("wA");
-  StartWorker("wB");
-  WaitWorkers(2);
   v1::TrimRequest req = AnalyticJob(0);
   req.mutable_layers(0)->set_analytic_error("synthetic model failure");
-  req.set_no_reuse(true);
-  const std::string id = Submit(req);
-  const v1::Job job = Watch(id);
+  const auto [job, attempts] = RunOnTwoWorkers(req);
   ASSERT_EQ(job.status(), v1::JOB_STATUS_FAILED);
   EXPECT_NE(job.message().find("synthetic model failure"), std::string::npos) << job.message();
   EXPECT_NE(job.message().find("attempt 3 of 3"), std::string::npos) << job.message();
 
-  const auto attempts = Query(
-      "SELECT a.evaluation_id, a.outcome, a.message FROM evaluation_attempts a JOIN "
-      "evaluations e ON e.id = a.evaluation_id WHERE e.job_id = '" +
-      id + "' ORDER BY a.evaluation_id, a.attempt");
   std::map<std::string, int> per_evaluation;
   for (const auto& row : attempts) {
     ++per_evaluation[row.at("evaluation_id")];
@@ -386,7 +389,7 @@ TEST_F(FaultTest, FailedEvaluationIsRetriedThenFailsTheJobWithTheWorkersMessage)
   }
   ASSERT_FALSE(per_evaluation.empty());
   for (const auto& [evaluation, n] : per_evaluation) EXPECT_EQ(n, 3) << evaluation;
-  const auto failed = Query("SELECT message FROM evaluations WHERE job_id = '" + id +
+  const auto failed = Query("SELECT message FROM evaluations WHERE job_id = '" + job.id() +
                             "' AND status = " + std::to_string(v1::EVALUATION_STATUS_FAILED));
   ASSERT_FALSE(failed.empty());
   EXPECT_NE(failed[0].at("message").find("synthetic model failure"), std::string::npos);
