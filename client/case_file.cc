@@ -769,12 +769,28 @@ void Parser::ParseTolerance(const MapView& top, TrimRequest* request) {
 }
 
 void Parser::ParseLayer(const YAML::Node& n, const std::string& path, int index, v1::Layer* layer) {
-  const MapView m =
-      Map(n, path,
-          {"model", "inflow", "radial", "azimuthal", "sectional_loads", "jacobian_step",
-           "max_iterations", "step_limit", "jacobian", "jacobian_refresh", "tolerance", "dpsi",
-           "span_panels", "wake_revolutions", "max_revolutions", "periodic_tolerance", "core",
-           "core_radius", "histories"});
+  const MapView m = Map(n, path,
+                        {"model",
+                         "inflow",
+                         "radial",
+                         "azimuthal",
+                         "sectional_loads",
+                         "jacobian_step",
+                         "max_iterations",
+                         "step_limit",
+                         "jacobian",
+                         "jacobian_refresh",
+                         "tolerance",
+                         "dpsi",
+                         "span_panels",
+                         "wake_revolutions",
+                         "max_revolutions",
+                         "periodic_tolerance",
+                         "core",
+                         "core_radius",
+                         "histories",
+                         "interference",
+                         "wake"});
   const Entry model_entry = m.Require("model");
   const std::string model = String(model_entry.value, m.PathOf("model"));
   if (model != "actuator" && model != "unsteady" && model != "analytic") {
@@ -782,8 +798,8 @@ void Parser::ParseLayer(const YAML::Node& n, const std::string& path, int index,
          absl::StrCat("unknown model '", model, "' (known: actuator, unsteady, analytic)"));
   }
   layer->set_model(model);
-  static constexpr const char* kActuatorKeys[] = {"inflow", "radial", "azimuthal",
-                                                  "sectional_loads"};
+  static constexpr const char* kActuatorKeys[] = {"inflow",          "radial",       "azimuthal",
+                                                  "sectional_loads", "interference", "wake"};
   static constexpr const char* kUnsteadyKeys[] = {
       "dpsi", "span_panels", "wake_revolutions", "max_revolutions", "periodic_tolerance",
       "core", "core_radius", "histories"};
@@ -792,8 +808,8 @@ void Parser::ParseLayer(const YAML::Node& n, const std::string& path, int index,
       if (const std::optional<Entry> e = m.Get(key)) {
         Fail(e->key, m.PathOf(key),
              absl::StrCat("not a setting of the ", model,
-                          " model (inflow, radial, azimuthal and sectional_loads are actuator "
-                          "settings)"));
+                          " model (inflow, radial, azimuthal, sectional_loads, interference and "
+                          "wake are actuator settings)"));
       }
     }
   }
@@ -805,6 +821,22 @@ void Parser::ParseLayer(const YAML::Node& n, const std::string& path, int index,
                           " is an unsteady-model setting)"));
       }
     }
+  }
+  if (const std::optional<Entry> e = m.Get("interference")) {
+    const std::string v = String(e->value, m.PathOf("interference"));
+    if (v != "auto" && v != "none") {
+      Fail(e->value, m.PathOf("interference"),
+           absl::StrCat("unknown interference '", v, "' (known: auto, none)"));
+    }
+    layer->set_interference(v);
+  }
+  if (const std::optional<Entry> e = m.Get("wake")) {
+    const std::string v = String(e->value, m.PathOf("wake"));
+    if (v != "developed" && v != "developing") {
+      Fail(e->value, m.PathOf("wake"),
+           absl::StrCat("unknown wake model '", v, "' (known: developed, developing)"));
+    }
+    layer->set_wake(v);
   }
   if (model == "unsteady") {
     // Omitted settings stay 0 / empty: the model's documented defaults

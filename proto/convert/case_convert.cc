@@ -340,6 +340,22 @@ absl::StatusOr<aero::ActuatorOptions> ActuatorOptionsFromProto(const v1::Layer& 
     default:
       return Bad(field + ".inflow", absl::StrCat("unknown inflow model ", layer.inflow()));
   }
+  if (layer.interference().empty() || layer.interference() == "auto") {
+    o.interference = aero::InterferenceKind::kAuto;
+  } else if (layer.interference() == "none") {
+    o.interference = aero::InterferenceKind::kNone;
+  } else {
+    return Bad(field + ".interference", absl::StrCat("unknown interference '", layer.interference(),
+                                                     "' (known: auto, none)"));
+  }
+  if (layer.wake().empty() || layer.wake() == "developed") {
+    o.wake = aero::WakeModel::kFullyDeveloped;
+  } else if (layer.wake() == "developing") {
+    o.wake = aero::WakeModel::kDeveloping;
+  } else {
+    return Bad(field + ".wake", absl::StrCat("unknown wake model '", layer.wake(),
+                                             "' (known: developed, developing)"));
+  }
   o.sectional_loads = layer.sectional_loads();
   if (layer.radial() < 0)
     return Bad(field + ".radial", absl::StrCat("must be >= 1 (got ", layer.radial(), ")"));
@@ -421,6 +437,8 @@ v1::TrimRequest WithModelDefaults(const v1::TrimRequest& request) {
       const absl::StatusOr<aero::ActuatorOptions> o = ActuatorOptionsFromProto(*l, "layer");
       if (!o.ok()) continue;
       if (l->inflow() == v1::INFLOW_MODEL_UNSPECIFIED) l->set_inflow(v1::INFLOW_MODEL_UNIFORM);
+      if (l->interference().empty()) l->set_interference("auto");
+      if (l->wake().empty()) l->set_wake("developed");
       l->set_radial(o->radial);
       l->set_azimuthal(o->azimuthal);
     } else if (l->model() == "unsteady") {
@@ -626,6 +644,10 @@ absl::StatusOr<ValidatedRequest> ValidateRequest(const v1::TrimRequest& request)
     if (ls.model == "actuator") {
       auto o = ActuatorOptionsFromProto(l, field);
       if (!o.ok()) return o.status();
+    }
+    if (ls.model != "actuator" && (!l.interference().empty() || !l.wake().empty())) {
+      return Bad(field + (!l.interference().empty() ? ".interference" : ".wake"),
+                 absl::StrCat("only for the actuator model, not '", ls.model, "'"));
     }
     if (ls.model != "analytic" && (l.analytic_delay_ms() != 0 || !l.analytic_error().empty())) {
       return Bad(field + (l.analytic_delay_ms() != 0 ? ".analytic_delay_ms" : ".analytic_error"),

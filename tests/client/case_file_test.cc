@@ -246,7 +246,7 @@ TEST(ParseCaseText, LinkedControlsPerRotorTargetsFlapAirfoilStationsAndLayerOpti
       "targets: {CFY: 0.02, upper.CMY: 0, lower.CFY: 0.01}\n"
       "layers:\n"
       "  - {model: actuator, inflow: linear, sectional_loads: true}\n"
-      "  - {model: actuator, inflow: bemt}\n"
+      "  - {model: actuator, inflow: bemt, interference: none, wake: developing}\n"
       "  - {model: actuator}\n";
   absl::StatusOr<v1::TrimRequest> r = ParseCaseText(text, "/data/cases/coax.yaml");
   ASSERT_TRUE(r.ok()) << r.status();
@@ -305,6 +305,10 @@ TEST(ParseCaseText, LinkedControlsPerRotorTargetsFlapAirfoilStationsAndLayerOpti
   EXPECT_TRUE(r->layers(0).sectional_loads());
   EXPECT_EQ(r->layers(1).inflow(), v1::INFLOW_MODEL_BEMT);
   EXPECT_FALSE(r->layers(1).sectional_loads());
+  EXPECT_EQ(r->layers(1).interference(), "none");
+  EXPECT_EQ(r->layers(1).wake(), "developing");
+  EXPECT_EQ(r->layers(0).interference(), "");  // the coordinator fills in the default
+  EXPECT_EQ(r->layers(0).wake(), "");
   EXPECT_EQ(r->layers(2).inflow(), v1::INFLOW_MODEL_UNIFORM);
 }
 
@@ -681,6 +685,13 @@ TEST(ParseCaseText, EveryErrorClassNamesFileLineAndKey) {
       {With("{model: actuator,", "{model: analytic,"), f + "24: layers[0].inflow",
        "not a setting of the analytic model"},
       {With("radial: 40", "radial: 0"), f + "24: layers[0].radial", "must be >= 1, got 0"},
+      {With("radial: 40", "radial: 40, interference: mutual"), f + "24: layers[0].interference",
+       "unknown interference 'mutual' (known: auto, none)"},
+      {With("radial: 40", "radial: 40, wake: free"), f + "24: layers[0].wake",
+       "unknown wake model 'free' (known: developed, developing)"},
+      {With("{model: actuator, inflow: uniform, radial: 40, azimuthal: 72,",
+            "{model: unsteady, wake: developing,"),
+       f + "24: layers[0].wake", "not a setting of the unsteady model"},
       {With("radial: 40", "sectional_loads: yes please"), f + "24: layers[0].sectional_loads",
        "expected true or false, got 'yes please'"},
       {With("{model: actuator, inflow: uniform, radial: 40, azimuthal: 72,",

@@ -322,6 +322,14 @@ TEST(ActuatorOptionsFromProto, InflowModelsAndSectionalLoads) {
   o = ActuatorOptionsFromProto(l, "layers[0]");
   ASSERT_TRUE(o.ok()) << o.status();
   EXPECT_EQ(o->inflow, aero::InflowKind::kBemt);
+  EXPECT_EQ(o->interference, aero::InterferenceKind::kAuto);
+  EXPECT_EQ(o->wake, aero::WakeModel::kFullyDeveloped);
+  l.set_interference("none");
+  l.set_wake("developing");
+  o = ActuatorOptionsFromProto(l, "layers[0]");
+  ASSERT_TRUE(o.ok()) << o.status();
+  EXPECT_EQ(o->interference, aero::InterferenceKind::kNone);
+  EXPECT_EQ(o->wake, aero::WakeModel::kDeveloping);
   l.set_inflow(static_cast<v1::InflowModel>(9));
   EXPECT_EQ(ActuatorOptionsFromProto(l, "layers[2]").status().message(),
             "layers[2].inflow: unknown inflow model 9");
@@ -383,6 +391,18 @@ TEST(ValidateRequest, RejectsBadLayerSettingsNamingTheField) {
        "layers[0].unsteady: unsteady settings given for the 'analytic' model"},
       {[](v1::Layer* l) { l->set_model("vortex"); },
        "layers[0].model: unknown model 'vortex' (known: actuator, unsteady, analytic)"},
+      {[](v1::Layer* l) { l->set_wake("developing"); },
+       "layers[0].wake: only for the actuator model, not 'analytic'"},
+      {[](v1::Layer* l) {
+         l->set_model("actuator");
+         l->set_interference("sometimes");
+       },
+       "layers[0].interference: unknown interference 'sometimes' (known: auto, none)"},
+      {[](v1::Layer* l) {
+         l->set_model("actuator");
+         l->set_wake("free");
+       },
+       "layers[0].wake: unknown wake model 'free' (known: developed, developing)"},
       {[](v1::Layer* l) { l->set_analytic_delay_ms(-5); },
        "layers[0].analytic_delay_ms: must be >= 0 (got -5)"},
       {[](v1::Layer* l) {
@@ -430,6 +450,8 @@ TEST(WithModelDefaults, WritesOutDefaultsSoEqualSettingsLookEqual) {
   EXPECT_EQ(out.layers(0).inflow(), v1::INFLOW_MODEL_UNIFORM);
   EXPECT_EQ(out.layers(0).radial(), 40);
   EXPECT_EQ(out.layers(0).azimuthal(), 72);
+  EXPECT_EQ(out.layers(0).interference(), "auto");
+  EXPECT_EQ(out.layers(0).wake(), "developed");
   const v1::UnsteadySettings& u = out.layers(1).unsteady();
   EXPECT_DOUBLE_EQ(u.dpsi_deg(), 10);
   EXPECT_EQ(u.span_panels(), 20);

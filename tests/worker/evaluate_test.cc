@@ -110,6 +110,38 @@ TEST(Evaluate, ActuatorFillsPerRotorLoadsAndCoefficients) {
   EXPECT_GT(r.rotor_loads(0).ct(), r.rotor_loads(1).ct());
 }
 
+// The layer's interference and wake settings reach the model: the lower
+// rotor of the coaxial pair (0.2 R below, in hover) loses thrust in the
+// upper rotor's wake, none with `interference: none`; the developing wake
+// (1.2 v_u over 0.91 R at this spacing, instead of 2 v_u over 0.71 R) gives
+// another loss. The upper rotor does not see the lower one (one-way model).
+TEST(Evaluate, ActuatorInterferenceAndWakeSettingsReachTheModel) {
+  auto lower_and_upper_ct = [](const std::string& interference, const std::string& wake) {
+    v1::Assignment a = MakeAssignment("actuator", 0.0);
+    a.mutable_layer()->set_radial(20);
+    a.mutable_layer()->set_azimuthal(36);
+    a.mutable_layer()->set_interference(interference);
+    a.mutable_layer()->set_wake(wake);
+    for (v1::ControlValue& c : *a.mutable_controls()) {
+      if (c.name().ends_with(".shaft") || c.name().ends_with("theta1c") ||
+          c.name().ends_with("theta1s")) {
+        c.set_value_deg(0.0);
+      }
+    }
+    const v1::EvaluationResult r = Evaluate(a, aero::Partition{});
+    EXPECT_TRUE(r.ok()) << r.error();
+    return std::pair{r.rotor_loads(1).ct(), r.rotor_loads(0).ct()};
+  };
+  const auto [isolated, upper_isolated] = lower_and_upper_ct("none", "");
+  const auto [developed, upper_developed] = lower_and_upper_ct("auto", "developed");
+  const auto [developing, upper_developing] = lower_and_upper_ct("", "developing");
+  EXPECT_LT(developed, 0.9 * isolated);
+  EXPECT_LT(developing, 0.9 * isolated);
+  EXPECT_GT(std::abs(developing - developed), 0.01 * isolated);
+  EXPECT_DOUBLE_EQ(upper_developed, upper_isolated);
+  EXPECT_DOUBLE_EQ(upper_developing, upper_isolated);
+}
+
 // One rotor of MakeAssignment's case at the given advance ratio.
 v1::Assignment SingleRotor(double advance_ratio) {
   v1::Assignment a = MakeAssignment("actuator", advance_ratio);
