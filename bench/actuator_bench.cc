@@ -38,7 +38,7 @@ RotorSpec MainRotor(AirfoilSpec::Kind kind) {
 
 void RunCase(benchmark::State& state, const CaseSpec& spec,
              const std::vector<RotorControls>& controls, ActuatorOptions options = {}) {
-  int sweeps = 0;
+  int sweeps = 0, passes = 1;
   for (auto _ : state) {
     absl::StatusOr<ActuatorResult> r = EvaluateActuator(spec, controls, options);
     if (!r.ok() || !r->converged) {
@@ -47,9 +47,11 @@ void RunCase(benchmark::State& state, const CaseSpec& spec,
     }
     sweeps = 0;
     for (const RotorResult& rr : r->rotors) sweeps += rr.inflow_iterations;
+    passes = r->interference_passes;
     benchmark::DoNotOptimize(r->total);
   }
   state.counters["sweeps"] = sweeps;
+  if (passes > 1) state.counters["passes"] = passes;
   state.counters["elements"] = options.radial * options.azimuthal;
 }
 
@@ -101,7 +103,8 @@ void BM_TwoRotors(benchmark::State& state) {
 BENCHMARK(BM_TwoRotors)->Arg(0)->Arg(1)->ArgName("naca0012")->Unit(benchmark::kMicrosecond);
 
 // Coaxial pair (interference on), builtin naca0012, 40 x 72:
-// range(0) = inflow (0 uniform, 1 linear, 2 bemt), range(1) = 1 articulated.
+// range(0) = inflow (0 uniform, 1 linear, 2 bemt), range(1) = 1 articulated,
+// range(2) = 1 mutual interference (outer passes; "sweeps" counts the last).
 void BM_Coaxial(benchmark::State& state) {
   RotorSpec upper = MainRotor(AirfoilSpec::Kind::kBuiltin);
   if (state.range(1) == 1) {
@@ -111,11 +114,12 @@ void BM_Coaxial(benchmark::State& state) {
   }
   ActuatorOptions options;
   options.inflow = static_cast<InflowKind>(state.range(0));
+  if (state.range(2) == 1) options.interference = InterferenceKind::kMutual;
   RunCase(state, Pair(upper), PairControls(), options);
 }
 BENCHMARK(BM_Coaxial)
-    ->ArgsProduct({{0, 1, 2}, {0, 1}})
-    ->ArgNames({"inflow", "articulated"})
+    ->ArgsProduct({{0, 1, 2}, {0, 1}, {0, 1}})
+    ->ArgNames({"inflow", "articulated", "mutual"})
     ->Unit(benchmark::kMicrosecond);
 
 // One blade-element sweep of one rotor and the set-up around it (the solve

@@ -824,9 +824,9 @@ void Parser::ParseLayer(const YAML::Node& n, const std::string& path, int index,
   }
   if (const std::optional<Entry> e = m.Get("interference")) {
     const std::string v = String(e->value, m.PathOf("interference"));
-    if (v != "auto" && v != "none") {
+    if (v != "auto" && v != "none" && v != "mutual") {
       Fail(e->value, m.PathOf("interference"),
-           absl::StrCat("unknown interference '", v, "' (known: auto, none)"));
+           absl::StrCat("unknown interference '", v, "' (known: auto, none, mutual)"));
     }
     layer->set_interference(v);
   }

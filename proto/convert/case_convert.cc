@@ -344,9 +344,11 @@ absl::StatusOr<aero::ActuatorOptions> ActuatorOptionsFromProto(const v1::Layer& 
     o.interference = aero::InterferenceKind::kAuto;
   } else if (layer.interference() == "none") {
     o.interference = aero::InterferenceKind::kNone;
+  } else if (layer.interference() == "mutual") {
+    o.interference = aero::InterferenceKind::kMutual;
   } else {
     return Bad(field + ".interference", absl::StrCat("unknown interference '", layer.interference(),
-                                                     "' (known: auto, none)"));
+                                                     "' (known: auto, none, mutual)"));
   }
   if (layer.wake().empty() || layer.wake() == "developed") {
     o.wake = aero::WakeModel::kFullyDeveloped;

@@ -102,12 +102,14 @@ TEST(ActuatorPartition, OneTwoThreeRanksAreBitwiseIdentical) {
 }
 
 // Every new model at once: BEMT and linear inflow, articulated flapping,
-// coaxial interference (lower rotor listed first), spanwise airfoils,
+// coaxial interference (lower rotor listed first; one-way and mutual), spanwise airfoils,
 // sectional loads. Bitwise identical for 1, 2 and 3 ranks; every rank makes
 // the same number of sum calls (one per sweep, plus one per rotor for the
 // sectional loads).
 TEST(ActuatorPartition, AllModelsAreBitwiseIdentical) {
-  for (InflowKind inflow : {InflowKind::kBemt, InflowKind::kLinear}) {
+  for (auto [inflow, interference] : {std::pair{InflowKind::kBemt, InterferenceKind::kAuto},
+                                      std::pair{InflowKind::kLinear, InterferenceKind::kAuto},
+                                      std::pair{InflowKind::kLinear, InterferenceKind::kMutual}}) {
     RotorSpec upper = TheoryRotor();
     upper.flap = FlapModel::kArticulated;
     upper.lock_number = 7.0;
@@ -130,6 +132,7 @@ TEST(ActuatorPartition, AllModelsAreBitwiseIdentical) {
         Controls(Deg(5.0), Deg(10.0), Deg(1.3), Deg(-4.4))};
     ActuatorOptions options;
     options.inflow = inflow;
+    options.interference = interference;
     options.radial = 12;
     options.azimuthal = 25;
     options.sectional_loads = true;
@@ -141,6 +144,12 @@ TEST(ActuatorPartition, AllModelsAreBitwiseIdentical) {
       const std::vector<RankRun> runs = RunRanks(size, spec, controls, options);
       int expected_calls = 2;  // sectional loads, one per rotor
       for (const RotorResult& r : alone->rotors) expected_calls += r.inflow_iterations;
+      // Mutual: every outer pass repeats the solves (inflow_iterations counts
+      // the last pass); every rank still makes the same calls.
+      if (interference == InterferenceKind::kMutual) {
+        expected_calls = RunRanks(1, spec, controls, options)[0].sum_calls;
+        EXPECT_GT(expected_calls, 2 * (2 + alone->rotors[0].inflow_iterations));
+      }
       for (int rank = 0; rank < size; ++rank) {
         ASSERT_TRUE(runs[rank].result.ok()) << runs[rank].result.status();
         SCOPED_TRACE(::testing::Message() << "size " << size << " rank " << rank);

@@ -185,7 +185,7 @@ TEST(ActuatorValidation, EachErrorNamesTheField) {
          in.spec.rotors[1].airfoil_stations[1].airfoil.kind = AirfoilSpec::Kind::kBuiltin;
          in.spec.rotors[1].airfoil_stations[1].airfoil.name = "x";
        }},
-      {"options.interference must be kAuto or kNone (got 4)",
+      {"options.interference must be kAuto, kNone or kMutual (got 4)",
        [](Inputs& in) { in.options.interference = static_cast<InterferenceKind>(4); }},
       {"options.wake must be kFullyDeveloped or kDeveloping (got 2)",
        [](Inputs& in) { in.options.wake = static_cast<WakeModel>(2); }},

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <vector>
 
 #include "tests/aero/test_cases.h"
@@ -174,51 +175,68 @@ TEST(HarringtonCoaxial, InducedPowerInterferenceFactor) {
 // well with the measured coaxial performance; its measured points are given
 // only as figures, which are not available here as numbers, so the model is
 // compared with that equivalent single rotor (trimmed to the same total C_T)
-// and not with the measured curve. Measured: the model's coaxial needs about
-// 12% less power than the equivalent single rotor (docs/validation.md
-// section 6 discusses what this implies). Asserted: C_T and C_P rise with
-// the collective, the lower rotor carries less thrust, and the power ratio
-// lies in [0.80, 1.0] (a guard of the present state, not a pass against
-// measurements).
+// and not with the measured curve. Measured: with the default one-way
+// interference the model's coaxial needs about 12% less power than the
+// equivalent single rotor (the simple momentum theory's 0.906); with
+// `kMutual` (the lower rotor's inflow at the upper disk too) 3-4% less
+// (docs/validation.md section 6). Asserted: C_T and C_P rise with the
+// collective, the lower rotor carries less thrust, and the power ratio lies
+// in [0.80, 1.0] one-way and within 7% of 1 mutual (guards of the present
+// state against the report's statement, not a pass against measurements).
 TEST(HarringtonCoaxial, PowerAgainstThrustAtEqualCollectives) {
   const CaseSpec c = HarringtonCoaxial();
   CaseSpec single = c;
   single.rotors = {c.rotors[0]};
   single.rotors[0].blades = 4;
-  ActuatorOptions o;
-  o.inflow = InflowKind::kBemt;
-  double last_ct = 0, last_cp = 0;
-  for (double deg : {4.0, 6.0, 8.0, 10.0, 12.0}) {
-    const ActuatorResult r = Eval(c, {Controls(0, Deg(deg)), Controls(0, Deg(deg))}, o);
-    const RotorResult& u = r.rotors[0];
-    const RotorResult& l = r.rotors[1];
-    const double ct = u.thrust_coefficient + l.thrust_coefficient;
-    const double cp = u.power_coefficient + l.power_coefficient;
-    // Equivalent single rotor at the same total C_T.
-    double theta = Deg(deg);
-    RotorResult eq;
-    for (int it = 0; it < 30; ++it) {
-      const double h = 1e-5;
-      eq = Eval(single, {Controls(0, theta)}, o).rotors[0];
-      const double f0 = eq.thrust_coefficient - ct;
-      if (std::abs(f0) < 1e-10) break;
-      const double f1 = Eval(single, {Controls(0, theta + h)}, o).rotors[0].thrust_coefficient - ct;
-      theta -= f0 * h / (f1 - f0);
+  for (InterferenceKind kind : {InterferenceKind::kAuto, InterferenceKind::kMutual}) {
+    const bool mutual = kind == InterferenceKind::kMutual;
+    ActuatorOptions o;
+    o.inflow = InflowKind::kBemt;
+    ActuatorOptions pair = o;
+    pair.interference = kind;
+    double last_ct = 0, last_cp = 0;
+    for (double deg : {4.0, 6.0, 8.0, 10.0, 12.0}) {
+      const ActuatorResult r = Eval(c, {Controls(0, Deg(deg)), Controls(0, Deg(deg))}, pair);
+      const RotorResult& u = r.rotors[0];
+      const RotorResult& l = r.rotors[1];
+      const double ct = u.thrust_coefficient + l.thrust_coefficient;
+      const double cp = u.power_coefficient + l.power_coefficient;
+      // Equivalent single rotor at the same total C_T.
+      double theta = Deg(deg);
+      RotorResult eq;
+      for (int it = 0; it < 30; ++it) {
+        const double h = 1e-5;
+        eq = Eval(single, {Controls(0, theta)}, o).rotors[0];
+        const double f0 = eq.thrust_coefficient - ct;
+        if (std::abs(f0) < 1e-10) break;
+        const double f1 =
+            Eval(single, {Controls(0, theta + h)}, o).rotors[0].thrust_coefficient - ct;
+        theta -= f0 * h / (f1 - f0);
+      }
+      const double fm = std::pow(ct, 1.5) / (std::sqrt(2.0) * cp);
+      const double ratio = cp / eq.power_coefficient;
+      std::printf(
+          "Harrington equal collectives (%s) %4.1f deg: C_T %.5f C_P %.6f FM %.3f T_l/T_u %.3f "
+          "C_Q,l/C_Q,u %.3f | single rotor sigma 0.054: theta %.2f deg C_P %.6f, ratio %.3f\n",
+          mutual ? "mutual" : "one-way", deg, ct, cp, fm,
+          l.thrust_coefficient / u.thrust_coefficient, l.torque_coefficient / u.torque_coefficient,
+          theta * 180 / testing::kPi, eq.power_coefficient, ratio);
+      EXPECT_GT(ct, last_ct);
+      EXPECT_GT(cp, last_cp);
+      EXPECT_LT(l.thrust_coefficient, u.thrust_coefficient);
+      if (mutual) {
+        // The report: single-rotor theory at the pair's solidity fits the
+        // coaxial measurements. Guard: within 7%.
+        EXPECT_GT(ratio, 0.93);
+        EXPECT_LT(ratio, 1.07);
+      } else {
+        // One-way interference: the simple momentum theory's 0.906 (docs).
+        EXPECT_GT(ratio, 0.80);
+        EXPECT_LT(ratio, 1.0);
+      }
+      last_ct = ct;
+      last_cp = cp;
     }
-    const double fm = std::pow(ct, 1.5) / (std::sqrt(2.0) * cp);
-    std::printf(
-        "Harrington equal collectives %4.1f deg: C_T %.5f C_P %.6f FM %.3f T_l/T_u %.3f "
-        "C_Q,l/C_Q,u %.3f | single rotor sigma 0.054: theta %.2f deg C_P %.6f, ratio %.3f\n",
-        deg, ct, cp, fm, l.thrust_coefficient / u.thrust_coefficient,
-        l.torque_coefficient / u.torque_coefficient, theta * 180 / testing::kPi,
-        eq.power_coefficient, cp / eq.power_coefficient);
-    EXPECT_GT(ct, last_ct);
-    EXPECT_GT(cp, last_cp);
-    EXPECT_LT(l.thrust_coefficient, u.thrust_coefficient);
-    EXPECT_GT(cp / eq.power_coefficient, 0.80);
-    EXPECT_LT(cp / eq.power_coefficient, 1.0);
-    last_ct = ct;
-    last_cp = cp;
   }
 }
 

@@ -397,7 +397,7 @@ TEST(ValidateRequest, RejectsBadLayerSettingsNamingTheField) {
          l->set_model("actuator");
          l->set_interference("sometimes");
        },
-       "layers[0].interference: unknown interference 'sometimes' (known: auto, none)"},
+       "layers[0].interference: unknown interference 'sometimes' (known: auto, none, mutual)"},
       {[](v1::Layer* l) {
          l->set_model("actuator");
          l->set_wake("free");

@@ -182,9 +182,10 @@ absl::Status CheckInputs(const CaseSpec& spec, const std::vector<RotorControls>&
         "options.inflow is not a known inflow model (got ", static_cast<int>(options.inflow), ")"));
   }
   if (options.interference != InterferenceKind::kAuto &&
-      options.interference != InterferenceKind::kNone) {
+      options.interference != InterferenceKind::kNone &&
+      options.interference != InterferenceKind::kMutual) {
     return absl::InvalidArgumentError(
-        absl::StrCat("options.interference must be kAuto or kNone (got ",
+        absl::StrCat("options.interference must be kAuto, kNone or kMutual (got ",
                      static_cast<int>(options.interference), ")"));
   }
   if (options.wake != WakeModel::kFullyDeveloped && options.wake != WakeModel::kDeveloping) {
@@ -1089,68 +1090,106 @@ absl::StatusOr<ActuatorResult> EvaluateActuator(const CaseSpec& spec,
   ActuatorResult result;
   result.rotors.resize(n);
   std::vector<WakeSource> solved(n);
-  for (int i : graph->order) {
-    const RotorSpec& rotor = spec.rotors[i];
-    std::vector<WakeFootprint> wakes;
-    const Eigen::Vector3d hub(rotor.hub_m[0], rotor.hub_m[1], rotor.hub_m[2]);
-    const Eigen::Vector3d axis = ShaftAxis(controls[i].shaft);
-    for (int src : graph->sources[i]) {
-      wakes.push_back(ComputeWakeFootprint(solved[src], hub, axis, options.wake));
-    }
-    const CoarseStart start =
-        SolveCoarse(rotor, controls[i], prepared[i], spec.flight, options, wakes);
-    RotorSolver solver(rotor, controls[i], prepared[i], spec.flight, options, partition, wakes,
-                       *scratch);
-    if (start.ok) {
-      // The coarse grid samples a wake footprint coarsely: carry its induced
-      // inflow over, on the full grid's own mean interference inflow.
-      std::vector<double> lambda = start.lambda;
-      for (std::size_t c = 0; c < lambda.size(); ++c) {
-        lambda[c] += solver.lambda_ext()[c] - start.lambda_ext[c];
+  // kMutual: the rotors whose wake-receivers induce inflow at their disks.
+  // Pass 0 solves in wake order with downstream interference only; later
+  // passes add each receiver's upstream field from the pass before, until the
+  // mean induced inflows change by less than kMutualTolerance.
+  std::vector<std::vector<int>> upstream_of(n);
+  bool mutual = false;
+  if (options.interference == InterferenceKind::kMutual) {
+    for (std::size_t j = 0; j < n; ++j) {
+      for (int src : graph->sources[j]) {
+        upstream_of[static_cast<std::size_t>(src)].push_back(static_cast<int>(j));
+        mutual = true;
       }
-      solver.Solve(&lambda, &start.beta);
-    } else {
-      solver.Solve();
     }
-    RotorResult& rr = result.rotors[i];
-    const Loads& l = solver.loads();
-    const Eigen::Vector3d moment_ref = l.moment_hub + (hub - ref).cross(l.force);
-    rr.loads = Coefficients{l.force.x() / force_norm,     l.force.y() / force_norm,
-                            l.force.z() / force_norm,     moment_ref.x() / moment_norm,
-                            moment_ref.y() / moment_norm, moment_ref.z() / moment_norm};
-    const double own_moment_norm = solver.own_norm() * rotor.radius_m;
-    rr.inflow_ratio = solver.MeanLambda();
-    rr.thrust_coefficient = solver.ct();
-    rr.torque_coefficient =
-        -solver.sign() * l.moment_hub.dot(solver.shaft_axis()) / own_moment_norm;
-    rr.power_coefficient = rr.torque_coefficient;
-    rr.power_induced_coefficient = l.torque_lift / own_moment_norm;
-    rr.power_profile_coefficient = l.torque_drag / own_moment_norm;
-    if (spec.flight.speed_m_s == 0.0 && rr.thrust_coefficient > 0.0 && rr.power_coefficient > 0.0) {
-      rr.figure_of_merit =
-          std::pow(rr.thrust_coefficient, 1.5) / (std::numbers::sqrt2 * rr.power_coefficient);
+  }
+  constexpr double kMutualTolerance = 1e-9;  // on the mean induced inflow ratios
+  constexpr int kMaxMutualPasses = 50;
+  bool mutual_converged = !mutual;
+  for (int pass = 0; pass < (mutual ? kMaxMutualPasses : 1); ++pass) {
+    result.interference_passes = pass + 1;
+    std::vector<double> before(n);
+    for (std::size_t i = 0; i < n; ++i) before[i] = solved[i].lambda_induced;
+    for (int i : graph->order) {
+      const RotorSpec& rotor = spec.rotors[i];
+      std::vector<WakeFootprint> wakes;
+      const Eigen::Vector3d hub(rotor.hub_m[0], rotor.hub_m[1], rotor.hub_m[2]);
+      const Eigen::Vector3d axis = ShaftAxis(controls[i].shaft);
+      for (int src : graph->sources[i]) {
+        wakes.push_back(ComputeWakeFootprint(solved[src], hub, axis, options.wake));
+      }
+      if (pass > 0) {
+        for (int below : upstream_of[i]) {
+          wakes.push_back(ComputeUpstreamFootprint(solved[below], hub, axis));
+        }
+      }
+      const CoarseStart start =
+          SolveCoarse(rotor, controls[i], prepared[i], spec.flight, options, wakes);
+      RotorSolver solver(rotor, controls[i], prepared[i], spec.flight, options, partition, wakes,
+                         *scratch);
+      if (start.ok) {
+        // The coarse grid samples a wake footprint coarsely: carry its induced
+        // inflow over, on the full grid's own mean interference inflow.
+        std::vector<double> lambda = start.lambda;
+        for (std::size_t c = 0; c < lambda.size(); ++c) {
+          lambda[c] += solver.lambda_ext()[c] - start.lambda_ext[c];
+        }
+        solver.Solve(&lambda, &start.beta);
+      } else {
+        solver.Solve();
+      }
+      RotorResult& rr = result.rotors[i];
+      const Loads& l = solver.loads();
+      const Eigen::Vector3d moment_ref = l.moment_hub + (hub - ref).cross(l.force);
+      rr.loads = Coefficients{l.force.x() / force_norm,     l.force.y() / force_norm,
+                              l.force.z() / force_norm,     moment_ref.x() / moment_norm,
+                              moment_ref.y() / moment_norm, moment_ref.z() / moment_norm};
+      const double own_moment_norm = solver.own_norm() * rotor.radius_m;
+      rr.inflow_ratio = solver.MeanLambda();
+      rr.thrust_coefficient = solver.ct();
+      rr.torque_coefficient =
+          -solver.sign() * l.moment_hub.dot(solver.shaft_axis()) / own_moment_norm;
+      rr.power_coefficient = rr.torque_coefficient;
+      rr.power_induced_coefficient = l.torque_lift / own_moment_norm;
+      rr.power_profile_coefficient = l.torque_drag / own_moment_norm;
+      if (spec.flight.speed_m_s == 0.0 && rr.thrust_coefficient > 0.0 &&
+          rr.power_coefficient > 0.0) {
+        rr.figure_of_merit =
+            std::pow(rr.thrust_coefficient, 1.5) / (std::numbers::sqrt2 * rr.power_coefficient);
+      }
+      const FlapHarmonics h = FirstHarmonics(solver.beta());
+      rr.beta0_rad = h.beta0;
+      rr.beta1c_rad = h.beta1c;
+      rr.beta1s_rad = h.beta1s;
+      if (rotor.flap == FlapModel::kArticulated) rr.flap_angle_rad = solver.beta();
+      rr.advance_ratio = solver.mu();
+      rr.inflow_iterations = solver.sweeps();
+      rr.mach_clamped_count = l.clamped;
+      rr.in_wake_of = graph->sources[i];
+      if (options.sectional_loads) rr.sectional = solver.Sectional();
+      rr.converged = solver.converged();
+      rr.inflow_converged = rr.converged;
+      WakeSource& w = solved[i];
+      w.hub = hub;
+      w.shaft_axis = solver.shaft_axis();
+      w.inplane = solver.inplane();
+      w.radius_m = rotor.radius_m;
+      w.mu = solver.mu();
+      w.lambda = rr.inflow_ratio;
+      w.lambda_induced = solver.MeanInducedLambda();
+      w.tip_speed_m_s = rotor.TipSpeed();
     }
-    const FlapHarmonics h = FirstHarmonics(solver.beta());
-    rr.beta0_rad = h.beta0;
-    rr.beta1c_rad = h.beta1c;
-    rr.beta1s_rad = h.beta1s;
-    if (rotor.flap == FlapModel::kArticulated) rr.flap_angle_rad = solver.beta();
-    rr.advance_ratio = solver.mu();
-    rr.inflow_iterations = solver.sweeps();
-    rr.mach_clamped_count = l.clamped;
-    rr.in_wake_of = graph->sources[i];
-    if (options.sectional_loads) rr.sectional = solver.Sectional();
-    rr.converged = solver.converged();
-    rr.inflow_converged = rr.converged;
-    WakeSource& w = solved[i];
-    w.hub = hub;
-    w.shaft_axis = solver.shaft_axis();
-    w.inplane = solver.inplane();
-    w.radius_m = rotor.radius_m;
-    w.mu = solver.mu();
-    w.lambda = rr.inflow_ratio;
-    w.lambda_induced = solver.MeanInducedLambda();
-    w.tip_speed_m_s = rotor.TipSpeed();
+    if (mutual && pass > 0) {
+      double change = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        change = std::max(change, std::abs(solved[i].lambda_induced - before[i]));
+      }
+      if (change < kMutualTolerance) {
+        mutual_converged = true;
+        break;
+      }
+    }
   }
   std::array<double, 6> total{};
   for (const RotorResult& rr : result.rotors) {
@@ -1158,6 +1197,7 @@ absl::StatusOr<ActuatorResult> EvaluateActuator(const CaseSpec& spec,
     const std::array<double, 6> a = rr.loads.AsArray();
     for (int k = 0; k < 6; ++k) total[k] += a[k];
   }
+  result.converged = result.converged && mutual_converged;
   result.inflow_converged = result.converged;
   result.total = Coefficients::FromArray(total);
   return result;

@@ -23,8 +23,11 @@ enum class InflowKind {
 
 // Rotor-on-rotor wake interference (docs/actuator_model.md, "Interference").
 enum class InterferenceKind {
-  kAuto,  // detected from hub positions and shaft axes (coaxial stacks)
-  kNone,  // every rotor isolated
+  kAuto,    // detected from hub positions and shaft axes (coaxial stacks)
+  kNone,    // every rotor isolated
+  kMutual,  // as kAuto, and a rotor in a wake also induces inflow at its source's disk
+            // (vortex cylinder upstream of it); the rotors are solved in turn until
+            // their mean induced inflows agree (outer iteration)
 };
 
 // Velocity of an upper rotor's wake where it meets a lower rotor.
@@ -52,10 +55,10 @@ struct ActuatorOptions {
   // Per-rotor solve (docs/actuator_model.md): Newton on the inflow ratios and
   // (articulated rotors) the flap angles at the azimuth stations; one
   // iteration = one blade-element sweep of the rotor.
-  int max_inflow_iterations = 200;    // sweeps per rotor, >= 1
-  double inflow_tolerance = 1e-8;     // on lambda: converged when the next step is smaller, > 0
-  double inflow_relaxation = 0.5;     // relaxed fixed-point fallback steps, in (0, 1]
-  double flap_tolerance_rad = 1e-8;   // on beta: converged when the next step is smaller, > 0
+  int max_inflow_iterations = 200;   // sweeps per rotor, >= 1
+  double inflow_tolerance = 1e-8;    // on lambda: converged when the next step is smaller, > 0
+  double inflow_relaxation = 0.5;    // relaxed fixed-point fallback steps, in (0, 1]
+  double flap_tolerance_rad = 1e-8;  // on beta: converged when the next step is smaller, > 0
 };
 
 // Which share of the elements this process computes, and how partial sums
@@ -105,8 +108,9 @@ struct RotorResult {
 struct ActuatorResult {
   Coefficients total;
   std::vector<RotorResult> rotors;  // case order
-  bool converged = true;            // every rotor converged
+  bool converged = true;            // every rotor converged (and, kMutual, the outer passes)
   bool inflow_converged = true;     // same as converged (kept for existing callers)
+  int interference_passes = 1;      // kMutual: outer passes over the rotors (else 1)
 };
 
 // Validates the case (InvalidArgument naming the field) and evaluates.

@@ -17,7 +17,7 @@ absl::StatusOr<WakeGraph> DetectWakeInterference(const CaseSpec& spec,
   const int n = static_cast<int>(spec.rotors.size());
   WakeGraph g;
   g.sources.assign(static_cast<std::size_t>(n), {});
-  if (kind == InterferenceKind::kAuto) {
+  if (kind == InterferenceKind::kAuto || kind == InterferenceKind::kMutual) {
     const double cos_tol = std::cos(kWakeAxisToleranceRad);
     for (int j = 0; j < n; ++j) {    // receiver
       for (int i = 0; i < n; ++i) {  // source
@@ -82,6 +82,23 @@ WakeFootprint ComputeWakeFootprint(const WakeSource& source, const Eigen::Vector
   const double factor = model == WakeModel::kFullyDeveloped ? 2.0 : 1.0 + d / std::hypot(d, r);
   f.radius_m = r / std::sqrt(factor);
   f.velocity = -factor * source.lambda_induced * source.tip_speed_m_s * source.shaft_axis;
+  f.present = true;
+  return f;
+}
+
+WakeFootprint ComputeUpstreamFootprint(const WakeSource& lower, const Eigen::Vector3d& upper_hub,
+                                       const Eigen::Vector3d& upper_axis) {
+  WakeFootprint f;
+  if (!(lower.lambda_induced > 0.0)) return f;
+  const double d = (upper_hub - lower.hub).dot(lower.shaft_axis);  // upper disk above the lower
+  const double along = lower.shaft_axis.dot(upper_axis);
+  if (!(d > 0.0) || !(along > 0.0)) return f;
+  const double t = (upper_hub - lower.hub).dot(upper_axis) / along;
+  f.center = lower.hub + t * lower.shaft_axis;
+  const double r = lower.radius_m;
+  const double factor = 1.0 - d / std::hypot(d, r);
+  f.radius_m = r;
+  f.velocity = -factor * lower.lambda_induced * lower.tip_speed_m_s * lower.shaft_axis;
   f.present = true;
   return f;
 }

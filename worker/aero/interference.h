@@ -60,6 +60,17 @@ struct WakeFootprint {
 WakeFootprint ComputeWakeFootprint(const WakeSource& source, const Eigen::Vector3d& receiver_hub,
                                    const Eigen::Vector3d& receiver_axis, WakeModel model);
 
+// InterferenceKind::kMutual: what a receiver rotor (in `source`'s wake, so
+// below it) induces at the source's own disk. `lower` is the receiver's state,
+// `upper_hub` / `upper_axis` the source's disk. The receiver's wake is a
+// semi-infinite vortex cylinder starting at its disk; on its axis, a distance
+// d upstream, the axial velocity is v_i (1 - d / sqrt(d^2 + R^2)) (v_i the
+// receiver's mean induced velocity), applied over the receiver's radius
+// around its axis. A hover model: the skew of the receiver's wake in forward
+// flight is not represented.
+WakeFootprint ComputeUpstreamFootprint(const WakeSource& lower, const Eigen::Vector3d& upper_hub,
+                                       const Eigen::Vector3d& upper_axis);
+
 // Share of an element at distance `distance_m` from the footprint centre that
 // lies inside the footprint: a linear ramp of width `width_m` across the
 // boundary (the exact area share of a radial element straddling a concentric
