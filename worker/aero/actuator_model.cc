@@ -1104,6 +1104,11 @@ absl::StatusOr<ActuatorResult> EvaluateActuator(const CaseSpec& spec,
       }
     }
   }
+  struct WarmStart {
+    bool ok = false;
+    std::vector<double> lambda, lambda_ext, beta;
+  };
+  std::vector<WarmStart> warm_starts(n);
   constexpr double kMutualTolerance = 1e-9;  // on the mean induced inflow ratios
   constexpr int kMaxMutualPasses = 50;
   bool mutual_converged = !mutual;
@@ -1124,11 +1129,22 @@ absl::StatusOr<ActuatorResult> EvaluateActuator(const CaseSpec& spec,
           wakes.push_back(ComputeUpstreamFootprint(solved[below], hub, axis));
         }
       }
-      const CoarseStart start =
-          SolveCoarse(rotor, controls[i], prepared[i], spec.flight, options, wakes);
       RotorSolver solver(rotor, controls[i], prepared[i], spec.flight, options, partition, wakes,
                          *scratch);
-      if (start.ok) {
+      // Later mutual passes start from this rotor's solution of the pass
+      // before (moved onto the new mean interference inflow) instead of a
+      // coarse grid: the fields differ by the change of one pass only.
+      WarmStart& warm = warm_starts[static_cast<std::size_t>(i)];
+      const CoarseStart start =
+          warm.ok ? CoarseStart{}
+                  : SolveCoarse(rotor, controls[i], prepared[i], spec.flight, options, wakes);
+      if (warm.ok) {
+        std::vector<double> lambda = warm.lambda;
+        for (std::size_t c = 0; c < lambda.size(); ++c) {
+          lambda[c] += solver.lambda_ext()[c] - warm.lambda_ext[c];
+        }
+        solver.Solve(&lambda, &warm.beta);
+      } else if (start.ok) {
         // The coarse grid samples a wake footprint coarsely: carry its induced
         // inflow over, on the full grid's own mean interference inflow.
         std::vector<double> lambda = start.lambda;
@@ -1138,6 +1154,12 @@ absl::StatusOr<ActuatorResult> EvaluateActuator(const CaseSpec& spec,
         solver.Solve(&lambda, &start.beta);
       } else {
         solver.Solve();
+      }
+      if (mutual && solver.converged()) {
+        warm.ok = true;
+        warm.lambda = solver.lambda();
+        warm.lambda_ext = solver.lambda_ext();
+        warm.beta = solver.beta();
       }
       RotorResult& rr = result.rotors[i];
       const Loads& l = solver.loads();
