@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <initializer_list>
 #include <map>
 #include <optional>
 #include <string>
@@ -149,6 +150,9 @@ class Parser {
   int Integer(const YAML::Node& n, const std::string& path);
   bool Bool(const YAML::Node& n, const std::string& path);
   std::string String(const YAML::Node& n, const std::string& path);
+  // A string that must be one of `choices`: else "unknown WHAT 'v' (known: ...)".
+  std::string Choice(const YAML::Node& n, const std::string& path, const char* what,
+                     std::initializer_list<const char*> choices);
   std::vector<double> Numbers(const YAML::Node& n, const std::string& path, size_t count);
   double Positive(const Entry& e, const std::string& path);
   void ParseTable(const YAML::Node& n, const std::string& path, bool positive,
@@ -249,6 +253,16 @@ std::string Parser::String(const YAML::Node& n, const std::string& path) {
     Fail(n, path, absl::StrCat("expected a string, got ", Describe(n)));
   }
   return n.Scalar();
+}
+
+std::string Parser::Choice(const YAML::Node& n, const std::string& path, const char* what,
+                           std::initializer_list<const char*> choices) {
+  const std::string v = String(n, path);
+  for (const char* c : choices) {
+    if (v == c) return v;
+  }
+  Fail(n, path,
+       absl::StrCat("unknown ", what, " '", v, "' (known: ", absl::StrJoin(choices, ", "), ")"));
 }
 
 std::vector<double> Parser::Numbers(const YAML::Node& n, const std::string& path, size_t count) {
@@ -823,20 +837,11 @@ void Parser::ParseLayer(const YAML::Node& n, const std::string& path, int index,
     }
   }
   if (const std::optional<Entry> e = m.Get("interference")) {
-    const std::string v = String(e->value, m.PathOf("interference"));
-    if (v != "auto" && v != "none" && v != "mutual") {
-      Fail(e->value, m.PathOf("interference"),
-           absl::StrCat("unknown interference '", v, "' (known: auto, none, mutual)"));
-    }
-    layer->set_interference(v);
+    layer->set_interference(
+        Choice(e->value, m.PathOf("interference"), "interference", {"auto", "none", "mutual"}));
   }
   if (const std::optional<Entry> e = m.Get("wake")) {
-    const std::string v = String(e->value, m.PathOf("wake"));
-    if (v != "developed" && v != "developing") {
-      Fail(e->value, m.PathOf("wake"),
-           absl::StrCat("unknown wake model '", v, "' (known: developed, developing)"));
-    }
-    layer->set_wake(v);
+    layer->set_wake(Choice(e->value, m.PathOf("wake"), "wake model", {"developed", "developing"}));
   }
   if (model == "unsteady") {
     // Omitted settings stay 0 / empty: the model's documented defaults
@@ -865,12 +870,7 @@ void Parser::ParseLayer(const YAML::Node& n, const std::string& path, int index,
       u->set_periodic_tolerance(Positive(*e, m.PathOf("periodic_tolerance")));
     }
     if (const std::optional<Entry> e = m.Get("core")) {
-      const std::string c = String(e->value, m.PathOf("core"));
-      if (c != "vatistas" && c != "lamb_oseen") {
-        Fail(e->value, m.PathOf("core"),
-             absl::StrCat("unknown core model '", c, "' (known: vatistas, lamb_oseen)"));
-      }
-      u->set_core(c);
+      u->set_core(Choice(e->value, m.PathOf("core"), "core model", {"vatistas", "lamb_oseen"}));
     }
     if (const std::optional<Entry> e = m.Get("core_radius")) {
       u->set_core_radius_chords(Positive(*e, m.PathOf("core_radius")));

@@ -1,9 +1,11 @@
 #include "proto/convert/case_convert.h"
 
 #include <cmath>
+#include <initializer_list>
 #include <map>
 #include <numbers>
 #include <set>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -17,6 +19,20 @@ constexpr double kMaxHingeOffset = 0.3;  // e/R, exclusive (same bound as the ca
 
 absl::Status Bad(const std::string& field, const std::string& what) {
   return absl::InvalidArgumentError(absl::StrCat(field, ": ", what));
+}
+
+// One of a fixed set of named choices; the empty string is the first
+// (default) choice. Otherwise InvalidArgument "unknown WHAT 'v' (known: ...)".
+template <typename E>
+absl::StatusOr<E> Choose(const std::string& value, const std::string& field, const char* what,
+                         std::initializer_list<std::pair<const char*, E>> choices) {
+  if (value.empty()) return choices.begin()->second;
+  std::string known;
+  for (const auto& [name, e] : choices) {
+    if (value == name) return e;
+    absl::StrAppend(&known, known.empty() ? "" : ", ", name);
+  }
+  return Bad(field, absl::StrCat("unknown ", what, " '", value, "' (known: ", known, ")"));
 }
 
 absl::Status CheckFinite(const std::string& field, double v) {
@@ -340,24 +356,19 @@ absl::StatusOr<aero::ActuatorOptions> ActuatorOptionsFromProto(const v1::Layer& 
     default:
       return Bad(field + ".inflow", absl::StrCat("unknown inflow model ", layer.inflow()));
   }
-  if (layer.interference().empty() || layer.interference() == "auto") {
-    o.interference = aero::InterferenceKind::kAuto;
-  } else if (layer.interference() == "none") {
-    o.interference = aero::InterferenceKind::kNone;
-  } else if (layer.interference() == "mutual") {
-    o.interference = aero::InterferenceKind::kMutual;
-  } else {
-    return Bad(field + ".interference", absl::StrCat("unknown interference '", layer.interference(),
-                                                     "' (known: auto, none, mutual)"));
-  }
-  if (layer.wake().empty() || layer.wake() == "developed") {
-    o.wake = aero::WakeModel::kFullyDeveloped;
-  } else if (layer.wake() == "developing") {
-    o.wake = aero::WakeModel::kDeveloping;
-  } else {
-    return Bad(field + ".wake", absl::StrCat("unknown wake model '", layer.wake(),
-                                             "' (known: developed, developing)"));
-  }
+  absl::StatusOr<aero::InterferenceKind> interference =
+      Choose(layer.interference(), field + ".interference", "interference",
+             {std::pair{"auto", aero::InterferenceKind::kAuto},
+              {"none", aero::InterferenceKind::kNone},
+              {"mutual", aero::InterferenceKind::kMutual}});
+  if (!interference.ok()) return interference.status();
+  o.interference = *interference;
+  absl::StatusOr<aero::WakeModel> wake =
+      Choose(layer.wake(), field + ".wake", "wake model",
+             {std::pair{"developed", aero::WakeModel::kFullyDeveloped},
+              {"developing", aero::WakeModel::kDeveloping}});
+  if (!wake.ok()) return wake.status();
+  o.wake = *wake;
   o.sectional_loads = layer.sectional_loads();
   if (layer.radial() < 0)
     return Bad(field + ".radial", absl::StrCat("must be >= 1 (got ", layer.radial(), ")"));
@@ -403,12 +414,12 @@ absl::StatusOr<aero::UnsteadyOptions> UnsteadyOptionsFromProto(const v1::Layer& 
                absl::StrCat("must be > 0 (got ", u.periodic_tolerance(), ")"));
   }
   if (u.periodic_tolerance() > 0) o.periodic_tolerance = u.periodic_tolerance();
-  if (u.core() == "lamb_oseen") {
-    o.core = aero::VortexCore::kLambOseen;
-  } else if (u.core() != "vatistas" && !u.core().empty()) {
-    return Bad(f + ".core",
-               absl::StrCat("unknown core model '", u.core(), "' (known: vatistas, lamb_oseen)"));
-  }
+  absl::StatusOr<aero::VortexCore> core =
+      Choose(u.core(), f + ".core", "core model",
+             {std::pair{"vatistas", aero::VortexCore::kVatistas},
+              {"lamb_oseen", aero::VortexCore::kLambOseen}});
+  if (!core.ok()) return core.status();
+  o.core = *core;
   if (!std::isfinite(u.core_radius_chords()) || u.core_radius_chords() < 0) {
     return Bad(f + ".core_radius_chords",
                absl::StrCat("must be > 0 (got ", u.core_radius_chords(), ")"));
