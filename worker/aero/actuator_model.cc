@@ -1114,8 +1114,7 @@ absl::StatusOr<ActuatorResult> EvaluateActuator(const CaseSpec& spec,
   bool mutual_converged = !mutual;
   for (int pass = 0; pass < (mutual ? kMaxMutualPasses : 1); ++pass) {
     result.interference_passes = pass + 1;
-    std::vector<double> before(n);
-    for (std::size_t i = 0; i < n; ++i) before[i] = solved[i].lambda_induced;
+    double change = 0;  // largest change of a mean induced inflow in this pass
     for (int i : graph->order) {
       const RotorSpec& rotor = spec.rotors[i];
       std::vector<WakeFootprint> wakes;
@@ -1199,18 +1198,13 @@ absl::StatusOr<ActuatorResult> EvaluateActuator(const CaseSpec& spec,
       w.radius_m = rotor.radius_m;
       w.mu = solver.mu();
       w.lambda = rr.inflow_ratio;
+      change = std::max(change, std::abs(solver.MeanInducedLambda() - w.lambda_induced));
       w.lambda_induced = solver.MeanInducedLambda();
       w.tip_speed_m_s = rotor.TipSpeed();
     }
-    if (mutual && pass > 0) {
-      double change = 0;
-      for (std::size_t i = 0; i < n; ++i) {
-        change = std::max(change, std::abs(solved[i].lambda_induced - before[i]));
-      }
-      if (change < kMutualTolerance) {
-        mutual_converged = true;
-        break;
-      }
+    if (mutual && pass > 0 && change < kMutualTolerance) {
+      mutual_converged = true;
+      break;
     }
   }
   std::array<double, 6> total{};
