@@ -4,6 +4,17 @@
 #include "server/rpc/clock.h"
 
 namespace rotortrim::server {
+namespace {
+// The message that stops `w`'s current dispatch on its worker.
+template <typename Worker>
+v1::CoordinatorMessage CancellationOf(const Worker& w) {
+  v1::CoordinatorMessage m;
+  m.mutable_cancellation()->set_evaluation_id(w.current.task.assignment.evaluation_id());
+  m.mutable_cancellation()->set_attempt(w.current.attempts);
+  return m;
+}
+}  // namespace
+
 void WorkerPool::Deferred::Run() {
   for (auto& c : calls) c();
   for (Sending& s : sends) {
@@ -160,10 +171,7 @@ void WorkerPool::CancelJob(const std::string& job_id) {
     }
     for (auto& [id, w] : workers_) {
       if (w.busy && w.current.task.job_id == job_id) {
-        v1::CoordinatorMessage m;
-        m.mutable_cancellation()->set_evaluation_id(w.current.task.assignment.evaluation_id());
-        m.mutable_cancellation()->set_attempt(w.current.attempts);
-        cancels.emplace_back(w.send, m);
+        cancels.emplace_back(w.send, CancellationOf(w));
         EndAttemptLocked(w, "cancelled", "job cancelled", d);
       }
     }
@@ -255,10 +263,7 @@ void WorkerPool::Monitor() {
         continue;
       }
       if (w.busy && now - w.started > w.current.task.deadline) {
-        v1::CoordinatorMessage m;
-        m.mutable_cancellation()->set_evaluation_id(w.current.task.assignment.evaluation_id());
-        m.mutable_cancellation()->set_attempt(w.current.attempts);
-        cancels.emplace_back(w.send, m);
+        cancels.emplace_back(w.send, CancellationOf(w));
         EndAttemptLocked(w, "deadline",
                          absl::StrCat("no result within ", w.current.task.deadline.count(), " ms"),
                          d);
