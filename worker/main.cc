@@ -7,7 +7,6 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
-#include <functional>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -22,18 +21,11 @@
 #endif
 
 namespace {
-// One assignment as broadcast bytes, on any rank (the same outcome on all).
-rotortrim::v1::EvaluationResult RunCommand(const std::string& command,
-                                           const rotortrim::aero::Partition& partition,
-                                           const std::function<bool()>& cancelled) {
+// Ranks 1..K-1: one assignment as rank 0 broadcast it. Rank 0 serialized the
+// bytes from a valid message, so every rank parses them.
+void RunCommand(const std::string& command, const rotortrim::aero::Partition& partition) {
   rotortrim::v1::Assignment assignment;
-  if (!assignment.ParseFromString(command)) {
-    rotortrim::v1::EvaluationResult result;
-    result.set_ok(false);
-    result.set_error("worker could not parse the assignment");
-    return result;
-  }
-  return rotortrim::worker::Evaluate(assignment, partition, cancelled);
+  if (assignment.ParseFromString(command)) (void)rotortrim::worker::Evaluate(assignment, partition);
 }
 }  // namespace
 
@@ -95,12 +87,11 @@ int main(int argc, char** argv) {
       sigwait(&sigs, &sig);
       session.Stop();
     });
-    // Each assignment: broadcast to the other ranks and computed by all, every
-    // rank from the same bytes.
+    // Each assignment: broadcast to the other ranks (which parse these bytes,
+    // serialized from a valid message) and computed by all.
     session.Serve([&](const rotortrim::v1::Assignment& a) {
-      const std::string command = a.SerializeAsString();
-      mpi.Broadcast(command);
-      return RunCommand(command, partition, [&] { return session.IsCancelled(a); });
+      if (mpi.size() > 1) mpi.Broadcast(a.SerializeAsString());
+      return rotortrim::worker::Evaluate(a, partition, [&] { return session.IsCancelled(a); });
     });
     mpi.Broadcast(std::nullopt);  // the other ranks stop
     // The signal thread may still be in sigwait if the stop came otherwise.
@@ -110,7 +101,7 @@ int main(int argc, char** argv) {
     while (true) {
       const std::optional<std::string> command = mpi.Broadcast(std::nullopt);
       if (!command) break;
-      (void)RunCommand(*command, partition, {});
+      RunCommand(*command, partition);
     }
   }
   MPI_Finalize();
