@@ -7,8 +7,8 @@
 //
 //   build/bin/two_layer_bench cases/paper-5.21-two-layer.yaml --jacobian broyden
 //
-// Options: --jacobian fd|broyden|lower-layer and --step linear|lower-layer
-// (override every layer after the first), --no-refresh, --max-iterations K (same layers), --threads N
+// Options: --jacobian fd|broyden|lower-layer (overrides every layer after the
+// first), --no-refresh, --max-iterations K (same layers), --threads N
 // (default 2), --dpsi D --span-panels P --wake-revolutions W (override the
 // unsteady layers' settings).
 #include <chrono>
@@ -36,7 +36,6 @@ constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 struct Args {
   std::string case_path;
   std::string jacobian;
-  std::string step;
   bool no_refresh = false;
   int threads = 2;
   double dpsi = 0;
@@ -49,7 +48,7 @@ struct Args {
   std::fprintf(
       stderr,
       "two_layer_bench: %s\nusage: two_layer_bench CASE.yaml [--jacobian "
-      "fd|broyden|lower-layer] [--step linear|lower-layer] [--no-refresh] [--max-iterations K] [--threads N] [--dpsi D] "
+      "fd|broyden|lower-layer] [--no-refresh] [--max-iterations K] [--threads N] [--dpsi D] "
       "[--span-panels P] [--wake-revolutions W]\n",
       why);
   std::exit(2);
@@ -65,8 +64,6 @@ Args ParseArgs(int argc, char** argv) {
     };
     if (s == "--jacobian") {
       a.jacobian = value();
-    } else if (s == "--step") {
-      a.step = value();
     } else if (s == "--no-refresh") {
       a.no_refresh = true;
     } else if (s == "--threads") {
@@ -103,7 +100,6 @@ int main(int argc, char** argv) {
   for (int i = 1; i < request.layers_size(); ++i) {
     v1::Layer* l = request.mutable_layers(i);
     if (!args.jacobian.empty()) l->set_jacobian(args.jacobian == "fd" ? "" : args.jacobian);
-    if (!args.step.empty()) l->set_step(args.step == "linear" ? "" : args.step);
     if (args.no_refresh) l->set_jacobian_no_refresh(true);
     if (args.max_iterations > 0) l->set_max_iterations(args.max_iterations);
   }
@@ -176,17 +172,9 @@ int main(int argc, char** argv) {
 
   trim::TrimCallbacks cb;
   cb.on_iteration = [&](const trim::IterationEvent& e) {
-    std::printf("  layer %d iter %d |r|/tol %10.3e evals %d jacobian %s step %s (%d evals)\n",
-                e.layer + 1, e.record->iteration, e.record->residual_norm, e.record->evaluations,
-                trim::JacobianSourceName(e.record->jacobian_source),
-                trim::StepSourceName(e.record->step_source), e.record->step_model_evaluations);
-    std::printf("    residual:");
-    for (Eigen::Index i = 0; i < e.record->residual.size(); ++i)
-      std::printf(" %+.3e", e.record->residual[i]);
-    std::printf("  step (deg):");
-    for (Eigen::Index i = 0; i < e.record->step.size(); ++i)
-      std::printf(" %+.4f", e.record->step[i] * kRadToDeg);
-    std::printf("\n");
+    std::printf("  layer %d iter %d |r|/tol %10.3e evals %d jacobian %s\n", e.layer + 1,
+                e.record->iteration, e.record->residual_norm, e.record->evaluations,
+                trim::JacobianSourceName(e.record->jacobian_source));
     std::fflush(stdout);
   };
   const auto t0 = std::chrono::steady_clock::now();
@@ -203,13 +191,12 @@ int main(int argc, char** argv) {
   for (size_t k = 0; k < s->layers.size(); ++k) {
     const trim::LayerOutcome& lo = s->layers[k];
     std::printf(
-        "layer %zu %-9s jacobian %-11s step %-11s %-17s iterations %d evaluations %d (fd %d, "
-        "updates %d; step model %d) wall %.1f s compute %.1f s\n",
+        "layer %zu %-9s jacobian %-11s %-17s iterations %d evaluations %d (fd %d, updates %d) "
+        "wall %.1f s compute %.1f s\n",
         k + 1, lo.model.c_str(), trim::kLayerJacobianNames[static_cast<int>(lo.jacobian)],
-        trim::kLayerStepNames[static_cast<int>(lo.step)],
         trim::TerminationName(lo.newton.termination), lo.newton.iterations, lo.newton.evaluations,
-        lo.newton.jacobian_evaluations, lo.newton.jacobian_updates,
-        lo.newton.step_model_evaluations, lo.wall_seconds, layer_compute_s[k]);
+        lo.newton.jacobian_evaluations, lo.newton.jacobian_updates, lo.wall_seconds,
+        layer_compute_s[k]);
     std::printf("   controls (deg):");
     for (Eigen::Index i = 0; i < lo.newton.x.size(); ++i) {
       std::printf(" %s %.3f", valid->trim.controls[free[i]].name.c_str(),
@@ -218,13 +205,6 @@ int main(int argc, char** argv) {
     }
     std::printf("\n");
     previous.assign(lo.newton.x.data(), lo.newton.x.data() + lo.newton.x.size());
-    if (getenv("PRINTJ")) {
-      for (Eigen::Index i = 0; i < lo.newton.jacobian.rows(); ++i) {
-        std::printf("   J:");
-        for (Eigen::Index j = 0; j < lo.newton.jacobian.cols(); ++j) std::printf(" %+.6e", lo.newton.jacobian(i, j));
-        std::printf("\n");
-      }
-    }
   }
   return s->converged ? 0 : 1;
 }

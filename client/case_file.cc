@@ -794,7 +794,6 @@ void Parser::ParseLayer(const YAML::Node& n, const std::string& path, int index,
                          "step_limit",
                          "jacobian",
                          "jacobian_refresh",
-                         "step",
                          "tolerance",
                          "dpsi",
                          "span_panels",
@@ -891,18 +890,6 @@ void Parser::ParseLayer(const YAML::Node& n, const std::string& path, int index,
            "lower-layer needs a previous layer (this is the first layer)");
     }
     if (j != "fd") layer->set_jacobian(j);
-  }
-  if (const std::optional<Entry> e = m.Get("step")) {
-    const std::string st = String(e->value, m.PathOf("step"));
-    if (st != "linear" && st != "lower-layer") {
-      Fail(e->value, m.PathOf("step"),
-           absl::StrCat("unknown step model '", st, "' (known: linear, lower-layer)"));
-    }
-    if (st == "lower-layer" && index == 0) {
-      Fail(e->value, m.PathOf("step"),
-           "lower-layer needs a previous layer (this is the first layer)");
-    }
-    if (st != "linear") layer->set_step(st);
   }
   if (const std::optional<Entry> e = m.Get("jacobian_refresh")) {
     layer->set_jacobian_no_refresh(!Bool(e->value, m.PathOf("jacobian_refresh")));

@@ -692,17 +692,6 @@ absl::StatusOr<ValidatedRequest> ValidateRequest(const v1::TrimRequest& request)
                                                    "' (known: fd, broyden, lower-layer)"));
     }
     ls.jacobian_refresh = !l.jacobian_no_refresh();
-    if (l.step().empty() || l.step() == "linear") {
-      ls.step = trim::LayerStep::kLinear;
-    } else if (l.step() == "lower-layer") {
-      if (i == 0) {
-        return Bad(field + ".step", "lower-layer needs a previous layer (this is the first layer)");
-      }
-      ls.step = trim::LayerStep::kLowerLayer;
-    } else {
-      return Bad(field + ".step",
-                 absl::StrCat("unknown step model '", l.step(), "' (known: linear, lower-layer)"));
-    }
     if (l.has_tolerance()) {
       const v1::Tolerance& lt = l.tolerance();
       if (!std::isfinite(lt.force()) || lt.force() < 0) {

@@ -565,10 +565,6 @@ void JobManager::Run(std::shared_ptr<JobState> state) {
       rec.set_jacobian(trim::JacobianSourceName(ie.record->jacobian_source));
     }
     rec.set_evaluations(ie.record->evaluations);
-    if (ie.record->step_source != trim::StepSource::kNone) {
-      rec.set_step(trim::StepSourceName(ie.record->step_source));
-    }
-    rec.set_step_model_evaluations(ie.record->step_model_evaluations);
     std::lock_guard lock(s.mu);
     *s.job.mutable_controls() = rec.controls();
     *s.job.mutable_loads() = rec.loads();
@@ -597,9 +593,6 @@ void JobManager::Run(std::shared_ptr<JobState> state) {
     ls.set_jacobian(trim::kLayerJacobianNames[static_cast<int>(lo.jacobian)]);
     ls.set_jacobian_evaluations(lo.newton.jacobian_evaluations);
     ls.set_termination(trim::TerminationName(lo.newton.termination));
-    ls.set_step(trim::kLayerStepNames[static_cast<int>(lo.step)]);
-    ls.set_step_model_evaluations(lo.newton.step_model_evaluations);
-    ls.set_model_steps(lo.newton.model_steps);
     std::lock_guard lock(s.mu);
     *s.job.add_layers() = ls;
     (void)store_->PutJob(s.job);

@@ -402,40 +402,8 @@ NewtonSummary Solver::Run() {
     record_->jacobian_source = source;
 
     // Square: the exact solution of J dx = r; fewer targets than controls:
-    // the minimum-norm solution J^+ r. The SVD gives both. A step model may
-    // replace it.
-    Eigen::VectorXd step;
-    Eigen::VectorXd predicted;  // the residual the step is predicted to leave
-    record_->step_source = StepSource::kLinear;
-    if (o_.step_model) {
-      absl::StatusOr<ModelStep> ms = o_.step_model(iteration, x, y0, jac);
-      if (!ms.ok()) {
-        Finish(Termination::kEvaluationFailed,
-               absl::StrCat("step model of iteration ", iteration, ": ", ms.status().message()));
-        break;
-      }
-      ModelStep& m = *ms;
-      record_->step_model_evaluations = m.evaluations;
-      s_.step_model_evaluations += m.evaluations;
-      if (m.step.size() > 0) {
-        if (m.step.size() != n_ || !m.step.allFinite() || m.predicted_residual.size() != m_) {
-          Finish(Termination::kEvaluationFailed,
-                 absl::StrCat("step model of iteration ", iteration, " returned a step of ",
-                              m.step.size(), " entries (expected ", n_, ", finite) and ",
-                              m.predicted_residual.size(), " predicted residuals (expected ", m_,
-                              ")"));
-          break;
-        }
-        step = std::move(m.step);
-        predicted = std::move(m.predicted_residual);
-        record_->step_source = StepSource::kModel;
-        ++s_.model_steps;
-      }
-    }
-    if (record_->step_source == StepSource::kLinear) {
-      step = svd.solve(r);
-      predicted = r - jac * step;
-    }
+    // the minimum-norm solution J^+ r. The SVD gives both.
+    Eigen::VectorXd step = svd.solve(r);
     const double step_max = step.cwiseAbs().maxCoeff();
     if (step_max > o_.step_limit) {
       step *= o_.step_limit / step_max;
@@ -445,6 +413,7 @@ NewtonSummary Solver::Run() {
 
     base_only = false;
     if (!updating && o_.verify_before_jacobian && !record_->step_limited) {
+      const Eigen::VectorXd predicted = r - jac * step;
       base_only = true;
       for (Eigen::Index i = 0; i < m_; ++i) {
         base_only = base_only && std::abs(predicted[i]) <= 0.5 * p_.tolerances[i];
@@ -489,18 +458,6 @@ const char* JacobianPolicyName(JacobianPolicy p) {
       return "broyden";
     case JacobianPolicy::kInitial:
       return "initial";
-  }
-  return "unknown";
-}
-
-const char* StepSourceName(StepSource s) {
-  switch (s) {
-    case StepSource::kNone:
-      return "none";
-    case StepSource::kLinear:
-      return "linear";
-    case StepSource::kModel:
-      return "model";
   }
   return "unknown";
 }

@@ -43,33 +43,7 @@ enum class JacobianSource {
                       // shorter than jacobian_step in every control, too short a secant
 };
 
-// How a step was computed.
-enum class StepSource {
-  kNone,    // no step taken
-  kLinear,  // dx = J^+ r
-  kModel,   // NewtonOptions::step_model
-};
-
-const char* StepSourceName(StepSource s);
-
 const char* JacobianSourceName(JacobianSource s);
-
-// A Newton step proposed by a model other than the linear one (see
-// NewtonOptions::step_model).
-struct ModelStep {
-  // dx from the base point, before step_limit. Empty: the model found no
-  // step (e.g. no solution within its iteration cap); the linear step is taken.
-  Eigen::VectorXd step;
-  Eigen::VectorXd predicted_residual;  // targets - model(x + dx), one per output
-  int evaluations = 0;                 // evaluations the step model spent (of its own model)
-};
-
-// Computes the step from base point x (outputs y, and the Jacobian that the
-// linear step J dx = r would use). An error ends the solve
-// (Termination::kEvaluationFailed) with its message.
-using StepModel = std::function<absl::StatusOr<ModelStep>(
-    int iteration, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
-    const Eigen::MatrixXd& jacobian)>;
 
 struct NewtonOptions {
   int max_iterations = 20;                   // Newton steps allowed
@@ -101,12 +75,6 @@ struct NewtonOptions {
   // the new base point (N evaluations) instead of updating it. When false the
   // updated Jacobian is always used (a singular one ends the solve).
   bool refresh_on_stall = true;
-  // Optional: computes each step instead of the linear model (trim_runner
-  // uses it for a layer's `step: lower-layer`, a step solved on the previous
-  // layer's model corrected to this one). step_limit applies to its step as
-  // to a linear one, and its predicted residual decides the verification
-  // batch (verify_before_jacobian). Empty: every step is linear.
-  StepModel step_model;
 };
 
 struct NewtonProblem {
@@ -139,8 +107,6 @@ struct IterationRecord {
   bool step_limited = false;
   int evaluations = 0;                                     // evaluations spent in this iteration
   JacobianSource jacobian_source = JacobianSource::kNone;  // of `step`
-  StepSource step_source = StepSource::kNone;
-  int step_model_evaluations = 0;  // spent by NewtonOptions::step_model for `step`
 };
 
 enum class Termination {
@@ -165,10 +131,6 @@ struct NewtonSummary {
   int evaluations = 0;           // points evaluated in total
   int jacobian_evaluations = 0;  // of which forward-difference perturbations
   int jacobian_updates = 0;      // Broyden updates applied
-  // Evaluations spent by NewtonOptions::step_model (of its own model; not
-  // counted in `evaluations`) and the steps it computed.
-  int step_model_evaluations = 0;
-  int model_steps = 0;
   std::vector<IterationRecord> history;
   bool converged() const { return termination == Termination::kConverged; }
 };

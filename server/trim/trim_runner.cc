@@ -2,8 +2,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <functional>
-#include <utility>
 
 #include "absl/strings/str_cat.h"
 
@@ -95,10 +93,6 @@ absl::Status ValidateTrimSpec(const TrimSpec& spec) {
       return absl::InvalidArgumentError(
           absl::StrCat(field, ".jacobian: lower-layer needs a previous layer (this is the first)"));
     }
-    if (ls.step == LayerStep::kLowerLayer && l == 0) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(field, ".step: lower-layer needs a previous layer (this is the first)"));
-    }
     if (!ls.tolerances.empty()) {
       if (ls.tolerances.size() != spec.targets.size()) {
         return absl::InvalidArgumentError(absl::StrCat(field, ".tolerances: ", ls.tolerances.size(),
@@ -125,149 +119,6 @@ std::vector<double> Expand(const std::vector<double>& full, const std::vector<in
   return out;
 }
 
-using OutputsOf = std::function<absl::StatusOr<std::vector<Eigen::VectorXd>>(
-    const std::vector<PointLoads>&)>;
-
-// Evaluates Newton points of free controls (the frozen ones at `current`)
-// with layer `layer`'s model.
-absl::StatusOr<std::vector<PointLoads>> EvaluateBatch(const TrimSpec& spec, int layer,
-                                                      int iteration,
-                                                      const std::vector<double>& current,
-                                                      const std::vector<int>& free,
-                                                      const std::vector<EvalPoint>& points,
-                                                      const LayerEvaluator& evaluate) {
-  std::vector<PointRequest> batch;
-  batch.reserve(points.size());
-  for (const EvalPoint& p : points) {
-    PointRequest req;
-    req.controls_rad = Expand(current, free, p.x);
-    req.slots_rad = SlotsFromControls(spec, req.controls_rad);
-    req.point = p.index;
-    batch.push_back(std::move(req));
-  }
-  absl::StatusOr<std::vector<PointLoads>> loads = evaluate(layer, iteration, batch);
-  if (!loads.ok()) return loads.status();
-  if (loads->size() != points.size()) {
-    return absl::InternalError(absl::StrCat("evaluator returned ", loads->size(), " results for ",
-                                            points.size(), " points"));
-  }
-  return loads;
-}
-
-// The `step: lower-layer` step model (docs/architecture.md, "Step models"):
-// from base point x_k of this layer (outputs y_k, Jacobian J_k), solve the
-// lower layer's model F_low corrected to agree with this layer to first order
-// at x_k,
-//   S(x) = F_low(x) + (y_k - F_low(x_k)) + (J_k - J_low(x_k)) (x - x_k) = targets,
-// by a Newton solve on F_low (forward differences, tolerances a tenth of this
-// layer's, the lower layer's iteration cap). S has this layer's value and
-// Jacobian at x_k, so its first inner step is this layer's linear step; the
-// later inner steps add the lower model's curvature, which the linear step
-// lacks. The first inner batch (x_k and its perturbations) also measures
-// J_low(x_k). No solution within the cap: the linear step is taken instead.
-StepModel LowerLayerStep(const TrimSpec& spec, const NewtonProblem& problem,
-                         const NewtonOptions& options, int lower, const std::vector<double>& current,
-                         const std::vector<int>& free, const LayerEvaluator& evaluate,
-                         const OutputsOf& outputs_of, const std::function<bool()>& is_cancelled) {
-  return [&spec, &problem, &current, &free, &evaluate, &outputs_of, &is_cancelled, lower,
-          step = options.jacobian_step, limit = options.step_limit](
-             int iteration, const Eigen::VectorXd& x, const Eigen::VectorXd& y,
-             const Eigen::MatrixXd& jacobian) -> absl::StatusOr<ModelStep> {
-    NewtonProblem inner = problem;
-    inner.x0 = x;
-    inner.tolerances = 0.1 * problem.tolerances;
-    NewtonOptions io;
-    io.max_iterations = spec.layers[lower].max_iterations;
-    io.jacobian_step = step;
-    io.step_limit = limit;
-    if (getenv("ROTORTRIM_SM")) {
-      auto raw = [&](const std::vector<EvalPoint>& points)
-          -> absl::StatusOr<std::vector<Eigen::VectorXd>> {
-        absl::StatusOr<std::vector<PointLoads>> loads =
-            EvaluateBatch(spec, lower, iteration, current, free, points, evaluate);
-        if (!loads.ok()) return loads.status();
-        return outputs_of(*loads);
-      };
-      NewtonProblem ex = problem;
-      ex.x0 = x;
-      ex.targets = y;
-      ex.tolerances = 0.01 * problem.tolerances;
-      absl::StatusOr<NewtonSummary> e = SolveNewton(
-          ex, io, [&](int, const std::vector<EvalPoint>& p) { return raw(p); }, {});
-      if (!e.ok()) return e.status();
-      ModelStep m;
-      m.evaluations = e->evaluations;
-      if (!e->converged()) return m;
-      const Eigen::VectorXd z = e->x;
-      const Eigen::MatrixXd b =
-          e->jacobian.jacobiSvd(Eigen::ComputeThinU | Eigen::ComputeThinV).solve(jacobian);
-      absl::StatusOr<NewtonSummary> g = SolveNewton(
-          inner, io,
-          [&](int, const std::vector<EvalPoint>& p) {
-            std::vector<EvalPoint> q = p;
-            for (EvalPoint& e : q) e.x = z + b * (e.x - x);
-            return raw(q);
-          },
-          {});
-      if (!g.ok()) return g.status();
-      m.evaluations += g->evaluations;
-      if (g->converged()) {
-        m.step = g->x - x;
-        m.predicted_residual = g->residual;
-      }
-      return m;
-    }
-    Eigen::VectorXd offset;      // y_k - F_low(x_k)
-    Eigen::MatrixXd correction;  // J_k - J_low(x_k)
-    Eigen::VectorXd base_low; Eigen::MatrixXd map;
-    bool first = true;
-    BatchEvaluator inner_eval =
-        [&](int, const std::vector<EvalPoint>& points)
-        -> absl::StatusOr<std::vector<Eigen::VectorXd>> {
-      absl::StatusOr<std::vector<PointLoads>> loads =
-          EvaluateBatch(spec, lower, iteration, current, free, points, evaluate);
-      if (!loads.ok()) return loads.status();
-      absl::StatusOr<std::vector<Eigen::VectorXd>> out = outputs_of(*loads);
-      if (!out.ok()) return out.status();
-      if (first) {
-        // SolveNewton's first batch: x_k and x_k + h e_j, j = 1..N, in order.
-        first = false;
-        if (points.size() != static_cast<size_t>(x.size()) + 1 || points[0].index != 0) {
-          return absl::InternalError("lower-layer step: unexpected first batch");
-        }
-        Eigen::MatrixXd low(jacobian.rows(), jacobian.cols());
-        for (Eigen::Index j = 0; j < x.size(); ++j) low.col(j) = ((*out)[j + 1] - (*out)[0]) / step;
-        offset = y - (*out)[0];
-        correction = jacobian - low;
-        base_low = (*out)[0];
-        map = low.transpose().jacobiSvd(Eigen::ComputeThinU | Eigen::ComputeThinV).solve(jacobian.transpose()).transpose();
-      }
-      for (size_t j = 0; j < points.size(); ++j) {
-        if (getenv("ROTORTRIM_MM")) {
-          (*out)[j] = y + map * ((*out)[j] - base_low);
-        } else {
-        (*out)[j] += offset + correction * (points[j].x - x);
-        }
-      }
-      return out;
-    };
-    NewtonCallbacks icb;
-    icb.is_cancelled = is_cancelled;
-    absl::StatusOr<NewtonSummary> ns = SolveNewton(inner, io, inner_eval, icb);
-    if (!ns.ok()) return ns.status();
-    if (ns->termination == Termination::kEvaluationFailed) {
-      return absl::UnavailableError(absl::StrCat("layer ", lower + 1, ": ", ns->message));
-    }
-    ModelStep m;
-    m.evaluations = ns->evaluations;
-    if (ns->converged()) {  // otherwise (no solution, cancelled): the linear step
-      m.step = ns->x - x;
-      m.predicted_residual = ns->residual;
-    }
-    return m;
-  };
-}
-
 }  // namespace
 
 absl::StatusOr<TrimSummary> RunTrim(const TrimSpec& spec, const LayerEvaluator& evaluate,
@@ -288,27 +139,6 @@ absl::StatusOr<TrimSummary> RunTrim(const TrimSpec& spec, const LayerEvaluator& 
     problem.output_names.push_back(TargetName(spec, spec.targets[i]));
   }
   for (int idx : free) problem.control_names.push_back(spec.controls[idx].name);
-
-  // The target outputs of evaluated points.
-  const OutputsOf outputs_of =
-      [&](const std::vector<PointLoads>& loads) -> absl::StatusOr<std::vector<Eigen::VectorXd>> {
-    std::vector<Eigen::VectorXd> out;
-    for (const PointLoads& pl : loads) {
-      const size_t nr = pl.rotors.size();
-      if ((nr != 0 || needs_rotor_loads) && nr != static_cast<size_t>(spec.rotors())) {
-        return absl::InternalError(
-            absl::StrCat("evaluator returned loads of ", nr, " rotors for ", spec.rotors(),
-                         " rotors", needs_rotor_loads ? " (a target names a rotor)" : ""));
-      }
-      Eigen::VectorXd y(spec.targets.size());
-      for (size_t i = 0; i < spec.targets.size(); ++i) {
-        const TargetDef& t = spec.targets[i];
-        y[i] = t.rotor < 0 ? pl.total[t.load] : pl.rotors[t.rotor][t.load];
-      }
-      out.push_back(std::move(y));
-    }
-    return out;
-  };
 
   TrimSummary summary;
   Eigen::MatrixXd previous_jacobian;  // the last layer's last Jacobian (may be empty)
@@ -352,23 +182,43 @@ absl::StatusOr<TrimSummary> RunTrim(const TrimSpec& spec, const LayerEvaluator& 
     BatchEvaluator batch_eval =
         [&](int iteration,
             const std::vector<EvalPoint>& points) -> absl::StatusOr<std::vector<Eigen::VectorXd>> {
-      absl::StatusOr<std::vector<PointLoads>> loads =
-          EvaluateBatch(spec, layer, iteration, current, free, points, evaluate);
+      std::vector<PointRequest> batch;
+      batch.reserve(points.size());
+      for (const EvalPoint& p : points) {
+        PointRequest req;
+        req.controls_rad = Expand(current, free, p.x);
+        req.slots_rad = SlotsFromControls(spec, req.controls_rad);
+        req.point = p.index;
+        batch.push_back(std::move(req));
+      }
+      absl::StatusOr<std::vector<PointLoads>> loads = evaluate(layer, iteration, batch);
       if (!loads.ok()) return loads.status();
-      absl::StatusOr<std::vector<Eigen::VectorXd>> out = outputs_of(*loads);
-      if (!out.ok()) return out.status();
+      if (loads->size() != points.size()) {
+        return absl::InternalError(absl::StrCat("evaluator returned ", loads->size(),
+                                                " results for ", points.size(), " points"));
+      }
+      std::vector<Eigen::VectorXd> out;
       for (size_t j = 0; j < points.size(); ++j) {
+        const PointLoads& pl = (*loads)[j];
+        const size_t nr = pl.rotors.size();
+        if ((nr != 0 || needs_rotor_loads) && nr != static_cast<size_t>(spec.rotors())) {
+          return absl::InternalError(
+              absl::StrCat("evaluator returned loads of ", nr, " rotors for ", spec.rotors(),
+                           " rotors", needs_rotor_loads ? " (a target names a rotor)" : ""));
+        }
+        Eigen::VectorXd y(spec.targets.size());
+        for (size_t i = 0; i < spec.targets.size(); ++i) {
+          const TargetDef& t = spec.targets[i];
+          y[i] = t.rotor < 0 ? pl.total[t.load] : pl.rotors[t.rotor][t.load];
+        }
+        out.push_back(std::move(y));
         if (points[j].index == 0) {
-          last_base = (*loads)[j];
+          last_base = pl;
           have_base = true;
         }
       }
       return out;
     };
-    if (ls.step == LayerStep::kLowerLayer) {
-      options.step_model = LowerLayerStep(spec, problem, options, layer - 1, current, free,
-                                          evaluate, outputs_of, callbacks.is_cancelled);
-    }
 
     NewtonCallbacks ncb;
     ncb.is_cancelled = callbacks.is_cancelled;
@@ -390,12 +240,11 @@ absl::StatusOr<TrimSummary> RunTrim(const TrimSpec& spec, const LayerEvaluator& 
     LayerOutcome outcome;
     outcome.model = ls.model;
     outcome.jacobian = ls.jacobian;
-    outcome.step = ls.step;
     outcome.newton = std::move(*ns);
     outcome.wall_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-    summary.evaluations += outcome.newton.evaluations + outcome.newton.step_model_evaluations;
+    summary.evaluations += outcome.newton.evaluations;
     if (outcome.newton.jacobian.size() > 0) previous_jacobian = outcome.newton.jacobian;
     if (have_base && outcome.newton.residual.size() > 0) {
       current = Expand(current, free, outcome.newton.x);

@@ -46,7 +46,6 @@ using LayerEvaluator = std::function<absl::StatusOr<std::vector<PointLoads>>(
 struct LayerOutcome {
   std::string model;
   LayerJacobian jacobian = LayerJacobian::kFiniteDifference;  // as asked by the layer
-  LayerStep step = LayerStep::kLinear;                        // as asked by the layer
   NewtonSummary newton;
   double wall_seconds = 0;
 };

@@ -55,15 +55,6 @@ enum class LayerJacobian {
 };
 inline constexpr std::array<const char*, 3> kLayerJacobianNames = {"fd", "broyden", "lower-layer"};
 
-// How a layer's Newton steps are computed (docs/architecture.md, "Step
-// models").
-enum class LayerStep {
-  kLinear,      // "linear": dx = J^+ r from this layer's Jacobian
-  kLowerLayer,  // "lower-layer": solve the previous layer's model, corrected to
-                // match this layer's outputs and Jacobian at the base point
-};
-inline constexpr std::array<const char*, 2> kLayerStepNames = {"linear", "lower-layer"};
-
 // One layer: the model a worker runs and the Newton settings for it.
 struct LayerSpec {
   std::string model;  // "actuator", "unsteady", "analytic"
@@ -74,7 +65,6 @@ struct LayerSpec {
   // broyden / lower-layer: recompute the Jacobian by forward differences when
   // an update fails to reduce the residual (NewtonOptions::refresh_on_stall).
   bool jacobian_refresh = true;
-  LayerStep step = LayerStep::kLinear;
   // This layer's absolute tolerance per target (target order); empty: the
   // targets' own TargetDef::tolerance.
   std::vector<double> tolerances;
