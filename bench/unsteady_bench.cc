@@ -78,9 +78,11 @@ void PrintResult(const Run& r) {
         "CMZ %+.6e\n",
         k + 1, u.revolution_unconverged_steps[k], c.cfx, c.cfy, c.cfz, c.cmx, c.cmy, c.cmz);
   }
-  std::printf("  %.2f s, %d revolutions, periodic %d, last change %.2e, unconverged %d of %d\n",
-              r.seconds, u.revolutions, u.periodic ? 1 : 0, u.last_change,
-              u.circulation_unconverged_steps, u.steps);
+  std::printf(
+      "  %.2f s, %d revolutions, periodic %d, last change %.2e, unconverged %d of %d steps "
+      "(Gauss-Seidel fallback %d)\n",
+      r.seconds, u.revolutions, u.periodic ? 1 : 0, u.last_change, u.circulation_unconverged_steps,
+      u.steps, u.circulation_fallback_steps);
 }
 
 int Diagnose(int argc, char** argv) {

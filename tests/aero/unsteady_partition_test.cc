@@ -128,8 +128,8 @@ TEST(UnsteadyPartition, CancelledOnEveryRankAtTheSameStep) {
 }
 
 TEST(UnsteadyPartition, ForwardFlightBecomesPeriodic) {
-  // Attached flow (the 5.21 controls stall the retreating side in this model,
-  // where the circulation iteration does not converge on every step).
+  // Attached flow (the 5.21 controls stall inboard panels on the retreating
+  // side, a separate test in unsteady_validation_test).
   const CaseSpec c = testing::Paper521Case(0.2);
   UnsteadyOptions o = Coarse();
   o.max_revolutions = 10;

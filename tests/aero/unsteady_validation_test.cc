@@ -58,6 +58,42 @@ TEST(UnsteadyValidation, Paper521BecomesPeriodicAtDefaults) {
       res->steps, res->total.cfy);
   EXPECT_TRUE(res->periodic);
   EXPECT_EQ(res->revolution_totals.size(), static_cast<std::size_t>(res->revolutions));
+  // Inboard panels on the retreating side sit at the table's C_l,max, where
+  // Newton cycles between the two slopes of the peak; the Gauss-Seidel
+  // fallback solves them: every step converges (was 44 of 180 unconverged
+  // before the fallback).
+  EXPECT_GT(res->circulation_fallback_steps, 0);
+  EXPECT_EQ(res->circulation_unconverged_steps, 0);
+}
+
+// With every circulation step converged, the loads are smooth in the
+// controls: one-sided forward differences of +-0.1 deg in theta1c around the
+// 5.21 layer-2 start point agree within 2% (measured <= 0.6%; with the
+// cycling Newton iteration alone they differed by 8% on C_FY, the noise that
+// limited the trim's forward-difference Jacobians).
+TEST(UnsteadyValidation, Paper521LoadsAreSmoothInTheControls) {
+  CaseSpec c = testing::CaradonnaTungCase();
+  c.rotors[0].root_cutout = 0.2;
+  c.flight.speed_m_s = 0.268 * c.rotors[0].TipSpeed();
+  auto at = [&](double theta1c_deg) {
+    RotorControls u = Controls(0, Deg(6.985));
+    u.theta1c = Deg(theta1c_deg);
+    u.theta1s = Deg(-4.688);
+    absl::StatusOr<UnsteadyResult> r = EvaluateUnsteady(c, {u}, UnsteadyOptions{});
+    EXPECT_TRUE(r.ok()) << r.status();
+    EXPECT_EQ(r->circulation_unconverged_steps, 0);
+    EXPECT_EQ(r->revolutions, 5);  // the same stopping revolution for all three
+    return r->total;
+  };
+  const Coefficients lo = at(0.891), mid = at(0.991), hi = at(1.091);
+  const double down[3] = {mid.cfy - lo.cfy, mid.cmx - lo.cmx, mid.cmz - lo.cmz};
+  const double up[3] = {hi.cfy - mid.cfy, hi.cmx - mid.cmx, hi.cmz - mid.cmz};
+  const char* names[3] = {"C_FY", "C_MX", "C_MZ"};
+  for (int i = 0; i < 3; ++i) {
+    std::printf("d%s/dtheta1c per 0.1 deg: %+.5e (below) %+.5e (above)\n", names[i], down[i],
+                up[i]);
+    EXPECT_NEAR(up[i], down[i], 0.02 * std::abs(down[i])) << names[i];
+  }
 }
 
 }  // namespace

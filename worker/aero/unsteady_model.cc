@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <numbers>
 #include <string>
@@ -146,8 +148,8 @@ class Solver {
     amax_ = o.wake_revolutions * steps_per_rev_;
     near_ = std::clamp(
         static_cast<int>(std::lround(o.near_wake_angle / (2.0 * kPi / steps_per_rev_))), 1, amax_);
-    free_ = static_cast<int>(std::clamp<double>(
-        std::ceil(o.free_wake_revolutions * steps_per_rev_ - 1e-9), 1.0, amax_));
+    free_ = static_cast<int>(
+        std::clamp<double>(std::ceil(o.free_wake_revolutions * steps_per_rev_ - 1e-9), 1.0, amax_));
     for (int i = 0; i < static_cast<int>(rotors_.size()); ++i) {
       rotors_[i].first_blade = static_cast<int>(blades_.size());
       for (int b = 0; b < rotors_[i].blades; ++b) {
@@ -187,7 +189,8 @@ class Solver {
     return {px_[i], py_[i], pz_[i]};
   }
   double Core2(const Rotor& r, double age, bool rolled = false) const {
-    return (rolled ? r.rcr_2 : r.rc0_2) + 4.0 * kOseenAlpha * o_.core_delta * o_.kinematic_viscosity_m2_s * age;
+    return (rolled ? r.rcr_2 : r.rc0_2) +
+           4.0 * kOseenAlpha * o_.core_delta * o_.kinematic_viscosity_m2_s * age;
   }
   void PlaceBlades(double t);
   double FarStrength(int a, int g) const;
@@ -196,7 +199,12 @@ class Solver {
   void RingZeroInfluence();
   Section Evaluate(int c, const Eigen::Vector3d& v_ind) const;
   double Residual(std::vector<double>& f, Eigen::MatrixXd* jac);
-  int SolveCirculation();
+  // How a step's circulation was solved.
+  enum CirculationOutcome { kCirculationNewton, kCirculationGaussSeidel, kCirculationUnconverged };
+  CirculationOutcome SolveCirculation();
+  // Solves panel c's own equation Gamma_c = 1/2 U c Cl (the other panels'
+  // circulations held) by bracketing and the Illinois method.
+  void SolvePanel(int c);
   void Loads(std::vector<BladeLoads>& out) const;
   void Convect();
 
@@ -413,7 +421,64 @@ double Solver::Residual(std::vector<double>& f, Eigen::MatrixXd* jac) {
   return worst;
 }
 
-int Solver::SolveCirculation() {
+void Solver::SolvePanel(int c) {
+  const Rotor& r = rotors_[blades_[c / ns_].rotor];
+  const double chord = r.chord[c % ns_];
+  const double sign = r.sign;
+  const Eigen::Vector3d* row = &infl_[static_cast<std::size_t>(c) * nc_];
+  Eigen::Vector3d base = v_old_[c];
+  for (int j = 0; j < nc_; ++j) {
+    if (j != c) base += row[j] * g_[j];
+  }
+  const Eigen::Vector3d self = row[c] * sign;
+  auto phi = [&](double gam) {
+    const Section sc = Evaluate(c, base + self * gam);
+    return gam - 0.5 * sc.u * chord * sc.cl;
+  };
+  const double tol = 0.01 * o_.circulation_tolerance * r.gamma_scale;
+  double a = gamma_[c], fa = phi(a);
+  if (std::abs(fa) <= tol) return;
+  // Bracket: phi grows like gamma for |gamma| large (C_l is bounded), so
+  // search upwards from a negative value and downwards from a positive one.
+  double d = (fa < 0 ? 1.0 : -1.0) * std::max(std::abs(fa), 1e-3 * r.gamma_scale);
+  double b = a + d, fb = phi(b);
+  for (int k = 0; k < 60 && (fb < 0) == (fa < 0); ++k) {
+    a = b;
+    fa = fb;
+    d *= 2;
+    b = a + d;
+    fb = phi(b);
+  }
+  if ((fb < 0) == (fa < 0)) return;  // no sign change found: leave the panel
+  // Illinois (modified regula falsi) on [a, b]; the best point is kept.
+  double best = std::abs(fa) < std::abs(fb) ? a : b;
+  double best_f = std::min(std::abs(fa), std::abs(fb));
+  int side = 0;
+  for (int k = 0; k < 100 && best_f > tol; ++k) {
+    const double m = (a * fb - b * fa) / (fb - fa);
+    const double fm = phi(m);
+    if (std::abs(fm) < best_f) {
+      best = m;
+      best_f = std::abs(fm);
+    }
+    if ((fm < 0) == (fb < 0)) {
+      b = m;
+      fb = fm;
+      if (side == -1) fa *= 0.5;
+      side = -1;
+    } else {
+      a = m;
+      fa = fm;
+      if (side == 1) fb *= 0.5;
+      side = 1;
+    }
+    if (std::abs(b - a) <= 1e-14 * r.gamma_scale) break;
+  }
+  gamma_[c] = best;
+  g_[c] = sign * gamma_[c];
+}
+
+Solver::CirculationOutcome Solver::SolveCirculation() {
   std::vector<double> f(nc_), gamma0(nc_);
   Eigen::MatrixXd jac(nc_, nc_);
   Eigen::PartialPivLU<Eigen::MatrixXd> lu;
@@ -424,8 +489,10 @@ int Solver::SolveCirculation() {
   // Newton iteration would otherwise leave an arbitrary last iterate).
   std::vector<double> best = gamma_;
   double best_res = res;
+  int best_it = 0;
+  constexpr int kNewtonStall = 8;  // iterations without a new best residual
   for (int it = 0; it < o_.max_circulation_iterations; ++it) {
-    if (res <= o_.circulation_tolerance) return 0;
+    if (res <= o_.circulation_tolerance) return kCirculationNewton;
     for (int c = 0; c < nc_; ++c) rhs[c] = f[c];
     step = lu.solve(rhs);
     gamma0 = gamma_;
@@ -447,15 +514,26 @@ int Solver::SolveCirculation() {
     if (res < best_res) {
       best_res = res;
       best = gamma_;
+      best_it = it;
+    } else if (it - best_it >= kNewtonStall) {
+      break;  // cycling (a panel at a kink of the table): Gauss-Seidel below
     }
   }
-  if (res <= o_.circulation_tolerance) return 0;
+  if (res <= o_.circulation_tolerance) return kCirculationNewton;
   if (best_res < res) {
     gamma_ = best;
     for (int c = 0; c < nc_; ++c) g_[c] = rotors_[blades_[c / ns_].rotor].sign * gamma_[c];
-    Residual(f, nullptr);  // v_ind_ of the kept iterate
+    res = Residual(f, nullptr);  // v_ind_ of the kept iterate
   }
-  return 1;
+  // Fallback: nonlinear Gauss-Seidel from the best iterate, each panel's own
+  // equation solved by bracketing (SolvePanel), which a kink of the table
+  // cannot make cycle.
+  for (int sweep = 0; sweep < o_.max_circulation_iterations; ++sweep) {
+    for (int c = 0; c < nc_; ++c) SolvePanel(c);
+    res = Residual(f, nullptr);
+    if (res <= o_.circulation_tolerance) return kCirculationGaussSeidel;
+  }
+  return kCirculationUnconverged;
 }
 
 void Solver::Loads(std::vector<BladeLoads>& out) const {
@@ -544,7 +622,9 @@ absl::StatusOr<UnsteadyResult> Solver::Run() {
                        uy.data(), uz.data());
     for (int c = 0; c < nc_; ++c) v_old_[c] = Eigen::Vector3d(ux[c], uy[c], uz[c]);
     RingZeroInfluence();
-    const int unconverged = SolveCirculation();
+    const CirculationOutcome solved = SolveCirculation();
+    const int unconverged = solved == kCirculationUnconverged ? 1 : 0;
+    if (solved == kCirculationGaussSeidel) ++result.circulation_fallback_steps;
     result.circulation_unconverged_steps += unconverged;
     rev_unconverged += unconverged;
     Loads(loads);

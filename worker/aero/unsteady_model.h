@@ -58,6 +58,11 @@ struct UnsteadyOptions {
   // Gamma = 1/2 U c Cl(alpha_eff(Gamma), M) (step times circulation_relaxation,
   // halved while it does not reduce the residual) until
   // max |Gamma - 1/2 U c Cl| <= circulation_tolerance * Omega R c_75 (own rotor).
+  // When Newton stops reducing the residual (8 iterations without a new best,
+  // a panel cycling at a kink of the table near C_l,max) or hits
+  // max_circulation_iterations, nonlinear Gauss-Seidel sweeps (each panel's
+  // own equation solved by bracketing) continue from the best iterate, up to
+  // max_circulation_iterations sweeps (docs/unsteady_model.md).
   double circulation_relaxation = 1.0;   // in (0, 1]
   double circulation_tolerance = 1e-6;   // > 0
   int max_circulation_iterations = 200;  // >= 1
@@ -93,6 +98,7 @@ struct UnsteadyResult {
   int steps_per_revolution = 0;
   double time_step_s = 0;
   int circulation_unconverged_steps = 0;  // steps whose circulation iteration hit the limit
+  int circulation_fallback_steps = 0;     // steps solved by the Gauss-Seidel fallback
   int mach_clamped_count = 0;             // section evaluations (last revolution) with Mach clamped
   // Diagnostics, one entry per revolution marched: the revolution-averaged
   // total and the number of steps in it whose circulation iteration hit the limit.
