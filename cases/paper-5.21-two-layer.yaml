@@ -32,9 +32,14 @@ controls:                    # degrees; start near the paper's layer-1 answer
 targets: {CFY: 0.00895, CMX: 0.0, CMZ: 0.0}   # paper: C_FY = 0.0179 (see above)
 tolerance: {force: 1.0e-6, moment: 1.0e-7}
 layers:
-  # Layer 1: the actuator model (as paper-5.21-single.yaml); its answer and
-  # its last Jacobian seed layer 2.
-  - {model: actuator, inflow: uniform, radial: 40, azimuthal: 72, jacobian_step: 0.1, max_iterations: 20}
+  # Layer 1: the actuator model (as paper-5.21-single.yaml, but with Drees'
+  # linear inflow: the paper's layer 1 is an actuator disk inside a flow
+  # solver, whose inflow varies over the disk; uniform inflow has no fore-aft
+  # gradient). Its answer and its last Jacobian seed layer 2. Measured
+  # (docs/validation.md section 9.3): layer 2 starts 148 tolerances away
+  # instead of 467 with uniform inflow, and `fd` then needs 2 Newton
+  # iterations instead of 3.
+  - {model: actuator, inflow: linear, radial: 40, azimuthal: 72, jacobian_step: 0.1, max_iterations: 20}
   # Layer 2: the unsteady free-vortex-wake model at its documented defaults
   # (docs/unsteady_model.md), Broyden-updated Jacobian (docs/architecture.md).
   # Its tolerance is 10x looser than layer 1's: the time march stops when the
