@@ -8,9 +8,9 @@
 //   build/bin/two_layer_bench cases/paper-5.21-two-layer.yaml --jacobian broyden
 //
 // Options: --jacobian fd|broyden|lower-layer (overrides every layer after the
-// first), --no-refresh, --max-iterations K (same layers), --threads N
-// (default 2), --dpsi D --span-panels P --wake-revolutions W (override the
-// unsteady layers' settings).
+// first), --no-refresh, --verbose (residuals and steps of every iteration), --max-iterations K
+// (same layers), --threads N (default 2), --dpsi D --span-panels P --wake-revolutions W (override
+// the unsteady layers' settings).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -37,6 +37,7 @@ struct Args {
   std::string case_path;
   std::string jacobian;
   bool no_refresh = false;
+  bool verbose = false;
   int threads = 2;
   double dpsi = 0;
   int span_panels = 0;
@@ -45,12 +46,12 @@ struct Args {
 };
 
 [[noreturn]] void Usage(const char* why) {
-  std::fprintf(
-      stderr,
-      "two_layer_bench: %s\nusage: two_layer_bench CASE.yaml [--jacobian "
-      "fd|broyden|lower-layer] [--no-refresh] [--max-iterations K] [--threads N] [--dpsi D] "
-      "[--span-panels P] [--wake-revolutions W]\n",
-      why);
+  std::fprintf(stderr,
+               "two_layer_bench: %s\nusage: two_layer_bench CASE.yaml [--jacobian "
+               "fd|broyden|lower-layer] [--no-refresh] [--verbose] [--max-iterations K] [--threads "
+               "N] [--dpsi D] "
+               "[--span-panels P] [--wake-revolutions W]\n",
+               why);
   std::exit(2);
 }
 
@@ -64,6 +65,8 @@ Args ParseArgs(int argc, char** argv) {
     };
     if (s == "--jacobian") {
       a.jacobian = value();
+    } else if (s == "--verbose") {
+      a.verbose = true;
     } else if (s == "--no-refresh") {
       a.no_refresh = true;
     } else if (s == "--threads") {
@@ -175,6 +178,15 @@ int main(int argc, char** argv) {
     std::printf("  layer %d iter %d |r|/tol %10.3e evals %d jacobian %s\n", e.layer + 1,
                 e.record->iteration, e.record->residual_norm, e.record->evaluations,
                 trim::JacobianSourceName(e.record->jacobian_source));
+    if (args.verbose) {
+      std::printf("    residual:");
+      for (Eigen::Index i = 0; i < e.record->residual.size(); ++i)
+        std::printf(" %+.4e", e.record->residual[i]);
+      std::printf("   step (deg):");
+      for (Eigen::Index i = 0; i < e.record->step.size(); ++i)
+        std::printf(" %+.4f", e.record->step[i] * kRadToDeg);
+      std::printf("\n");
+    }
     std::fflush(stdout);
   };
   const auto t0 = std::chrono::steady_clock::now();
