@@ -5,11 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <vector>
 
 #include "tests/aero/test_cases.h"
 #include "worker/aero/actuator_model.h"
 #include "worker/aero/transforms.h"
+#include "worker/aero/vortex_kernel.h"
 
 namespace rotortrim::aero {
 namespace {
@@ -82,6 +84,78 @@ TEST(WakeFootprint, HoverAndSkewedGeometry) {
   // Upflow: no wake below.
   s.lambda = -0.01;
   EXPECT_FALSE(ComputeWakeFootprint(s, lower_hub, axis, WakeModel::kFullyDeveloped).present);
+}
+
+// Coleman's skewed vortex cylinder: the hover closed form on the axis, an
+// independent Biot-Savart sum over polygonal rings (vortex_kernel) at two
+// skews, and the disk mean (flux formula) against the point values
+// integrated over the disk, which shows that the mean does not depend on the
+// skew.
+TEST(SkewedCylinder, ClosedFormRingSumAndSkewFreeDiskMean) {
+  for (double h : {0.05, 0.185, 0.32, 1.0}) {
+    EXPECT_NEAR(SkewedCylinderNormalVelocity(h, 0, 0, 0.0), 0.5 * (1.0 - h / std::hypot(h, 1.0)),
+                1e-7)
+        << h;
+  }
+  const double h = 0.185;  // the 5.32 spacing, 0.175 m / 0.945 m
+  for (double chi_deg : {60.0, 85.0}) {
+    const double chi = Deg(chi_deg);
+    const Eigen::Vector3d w(0.0, -std::cos(chi), std::sin(chi));  // wake direction, Y up, Z aft
+    // Rings of 720 sides, unit circulation per unit length along the wake,
+    // spaced 0.005 / 0.05 / 0.5 radii out to 500 radii (midpoint rule),
+    // traversed so that they induce -Y inside.
+    VortexSegments seg;
+    auto ring = [&](double l, double dl) {
+      const Eigen::Vector3d c = l * w;
+      constexpr int kSides = 720;
+      for (int k = 0; k < kSides; ++k) {
+        const double a = 2 * std::numbers::pi * k / kSides;
+        const double b = 2 * std::numbers::pi * (k + 1) / kSides;
+        seg.Add(c + Eigen::Vector3d(std::cos(a), 0, std::sin(a)),
+                c + Eigen::Vector3d(std::cos(b), 0, std::sin(b)), dl, 1e-16);
+      }
+    };
+    for (double l = 0.0025; l < 5; l += 0.005) ring(l, 0.005);
+    for (double l = 5.025; l < 50; l += 0.05) ring(l, 0.05);
+    for (double l = 50.25; l < 500; l += 0.5) ring(l, 0.5);
+    seg.Finish();
+    const double px[4] = {0.0, 0.0, 0.0, 0.5}, pz[4] = {0.0, -0.6, 0.6, 0.0};
+    double tx[4], ty[4], tz[4], ux[4] = {}, uy[4] = {}, uz[4] = {};
+    for (int i = 0; i < 4; ++i) {
+      tx[i] = px[i];
+      ty[i] = h;
+      tz[i] = pz[i];
+    }
+    AddInducedVelocity(seg, VortexCore::kVatistas, tx, ty, tz, 0, 4, ux, uy, uz);
+    for (int i = 0; i < 4; ++i) {
+      const double v = SkewedCylinderNormalVelocity(h, px[i], pz[i], chi);
+      std::printf(
+          "skew %.0f deg, point (x %.1f, z %+.1f, h %.3f): quadrature %.6f, ring sum %.6f\n",
+          chi_deg, px[i], pz[i], h, v, -uy[i]);
+      EXPECT_NEAR(v, -uy[i], 2e-3 * std::abs(uy[i])) << chi_deg << " " << i;
+    }
+  }
+  // Disk mean: the flux formula against the point values over the disk
+  // (16 x 32 polar midpoint grid), hover and skewed.
+  for (double hh : {0.185, 0.32}) {
+    const double mean = CylinderDiskMeanVelocity(hh);
+    for (double chi_deg : {0.0, 60.0, 85.0}) {
+      double sum = 0, area = 0;
+      for (int i = 0; i < 16; ++i) {
+        for (int j = 0; j < 32; ++j) {
+          const double r = (i + 0.5) / 16, psi = 2 * std::numbers::pi * (j + 0.5) / 32;
+          sum += r * SkewedCylinderNormalVelocity(hh, r * std::sin(psi), r * std::cos(psi),
+                                                  Deg(chi_deg));
+          area += r;
+        }
+      }
+      std::printf("h %.3f skew %.0f deg: disk mean %.5f (flux formula %.5f), on the axis %.5f\n",
+                  hh, chi_deg, sum / area, mean, SkewedCylinderNormalVelocity(hh, 0, 0, 0.0));
+      EXPECT_NEAR(sum / area, mean, 2e-3 * mean) << hh << " " << chi_deg;
+    }
+  }
+  EXPECT_NEAR(CylinderDiskMeanVelocity(1e-3), 0.5, 5e-3);  // -> 1/2 (uniform at the disk)
+  EXPECT_NEAR(CylinderDiskMeanVelocity(20.0), 1.0 / (4 * 20.0 * 20.0), 0.02 / (4 * 400.0));
 }
 
 TEST(Interference, CoaxialLowerRotorLosesThrustAndPaysPower) {

@@ -104,10 +104,13 @@ TEST(UnsteadyPartition, CancelledOnEveryRankAtTheSameStep) {
   o.max_revolutions = 100;  // would run long without the cancellation
   std::atomic<int> polls{0};
   std::atomic<bool> flag{false};
-  // Another thread sets the flag after rank 0 has polled 5 times.
+  int polls_at_flag = 0;  // polls counted once the flag was set
+  // Another thread sets the flag after rank 0 has polled 5 times (it may be
+  // scheduled later than that: the check below counts from the flag).
   std::thread setter([&] {
     while (polls.load() < 5) std::this_thread::yield();
     flag.store(true);
+    polls_at_flag = polls.load();
   });
   auto cancel = [&] {
     const bool f = flag.load();
@@ -124,7 +127,7 @@ TEST(UnsteadyPartition, CancelledOnEveryRankAtTheSameStep) {
   // Polled once per step: stopped within a couple of steps of the flag.
   const int steps_polled = polls.load();
   EXPECT_GE(steps_polled, 6);
-  EXPECT_LE(steps_polled, 8);
+  EXPECT_LE(steps_polled - polls_at_flag, 2);
 }
 
 TEST(UnsteadyPartition, ForwardFlightBecomesPeriodic) {

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <numbers>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
@@ -86,6 +88,78 @@ WakeFootprint ComputeWakeFootprint(const WakeSource& source, const Eigen::Vector
   return f;
 }
 
+namespace {
+
+// Normal velocity (along the ring's normal, right-handed circulation) of a
+// ring of radius 1 and unit circulation at axial offset z and radial distance
+// rho from its centre.
+double RingNormalVelocity(double z, double rho) {
+  const double a = (1.0 + rho) * (1.0 + rho) + z * z;
+  const double b = (1.0 - rho) * (1.0 - rho) + z * z;
+  const double k = std::sqrt(std::min(1.0, 4.0 * rho / a));
+  return (std::comp_ellint_1(k) + (1.0 - rho * rho - z * z) / b * std::comp_ellint_2(k)) /
+         (2.0 * std::numbers::pi * std::sqrt(a));
+}
+
+// Mean normal velocity over a coaxial disk of radius 1 at axial offset z > 0
+// from a ring of radius 1 and unit circulation: the flux 2 pi psi through it
+// (psi the ring's Stokes stream function at the rim) over the area pi.
+double RingDiskMeanVelocity(double z) {
+  const double k2 = 4.0 / (4.0 + z * z);
+  const double k = std::sqrt(k2);
+  return ((2.0 / k - k) * std::comp_ellint_1(k) - 2.0 / k * std::comp_ellint_2(k)) /
+         std::numbers::pi;
+}
+
+constexpr double kGaussX[8] = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
+                               -0.1834346424956498, 0.1834346424956498,  0.5255324099163290,
+                               0.7966664774136267,  0.9602898564975363};
+constexpr double kGaussW[8] = {0.1012285362903763, 0.2223810344533745, 0.3137066698423095,
+                               0.3626837833783620, 0.3626837833783620, 0.3137066698423095,
+                               0.2223810344533745, 0.1012285362903763};
+
+// Integral over the rings' distance l in [0, inf) of f(l): l = u / (1 - u),
+// 8-point Gauss-Legendre on u-panels of width `width`, `fine` within 0.1 of
+// u_star (where the rings pass closest to the point).
+template <typename F>
+double IntegrateOverRings(const F& f, double u_star, double width, double fine) {
+  double sum = 0.0;
+  for (double u0 = 0.0; u0 < 1.0;) {
+    const double u1 = std::min(1.0, u0 + (std::abs(u0 - u_star) < 0.1 ? fine : width));
+    const double mid = 0.5 * (u0 + u1), half = 0.5 * (u1 - u0);
+    for (int q = 0; q < 8; ++q) {
+      const double u = mid + half * kGaussX[q];
+      const double one_minus = 1.0 - u;
+      sum += half * kGaussW[q] * f(u / one_minus) / (one_minus * one_minus);
+    }
+    u0 = u1;
+  }
+  return sum;
+}
+
+}  // namespace
+
+double SkewedCylinderNormalVelocity(double h, double x, double z, double chi_rad) {
+  const double c = std::cos(chi_rad), s = std::sin(chi_rad);
+  // The ring at distance l along the wake lies h + l cos chi below the
+  // point, its centre l sin chi along z (downstream); the field is even in
+  // the axial offset.
+  auto at = [&](double l) { return RingNormalVelocity(h + l * c, std::hypot(x, z - l * s)); };
+  const double fine = std::clamp(0.25 * h, 1e-3, 0.01);
+  return IntegrateOverRings(at, 0.0, fine, fine);
+}
+
+double CylinderDiskMeanVelocity(double h) {
+  // It depends on the rotor spacing alone, the same in every pass and
+  // evaluation of a case: the last value is kept (per thread; exact reuse).
+  thread_local double last_h = -1.0, last_value = 0.0;
+  if (h == last_h) return last_value;
+  last_value = IntegrateOverRings([&](double l) { return RingDiskMeanVelocity(h + l); }, 0.0, 0.02,
+                                  std::clamp(0.25 * h, 1e-3, 0.02));
+  last_h = h;
+  return last_value;
+}
+
 WakeFootprint ComputeUpstreamFootprint(const WakeSource& lower, const Eigen::Vector3d& upper_hub,
                                        const Eigen::Vector3d& upper_axis) {
   WakeFootprint f;
@@ -96,7 +170,7 @@ WakeFootprint ComputeUpstreamFootprint(const WakeSource& lower, const Eigen::Vec
   const double t = (upper_hub - lower.hub).dot(upper_axis) / along;
   f.center = lower.hub + t * lower.shaft_axis;
   const double r = lower.radius_m;
-  const double factor = 1.0 - d / std::hypot(d, r);
+  const double factor = 2.0 * CylinderDiskMeanVelocity(d / r);
   f.radius_m = r;
   f.velocity = -factor * lower.lambda_induced * lower.tip_speed_m_s * lower.shaft_axis;
   f.present = true;

@@ -60,14 +60,35 @@ struct WakeFootprint {
 WakeFootprint ComputeWakeFootprint(const WakeSource& source, const Eigen::Vector3d& receiver_hub,
                                    const Eigen::Vector3d& receiver_axis, WakeModel model);
 
+// Coleman's skewed semi-infinite vortex cylinder (Coleman, Feingold &
+// Stempin, NACA WR L-126, 1945), the wake of a rotor of radius R = 1: rings
+// of radius 1 parallel to the disk, stacked from the disk along the wake
+// direction at skew angle chi from the shaft (0 hover, pi/2 a wake in the disk
+// plane), unit circulation per unit length along that direction. Lengths in
+// radii. Normal velocity (positive along -shaft, downwash) at a point h > 0
+// above the disk plane, x lateral and z along the wake's in-plane direction
+// from the axis. Gauss-Legendre quadrature over the rings, each ring's field
+// from complete elliptic integrals. In hover on the axis:
+// (1 - h / sqrt(h^2 + 1)) / 2.
+double SkewedCylinderNormalVelocity(double h, double x, double z, double chi_rad);
+
+// Mean of that normal velocity over the disk of radius 1 centred on the
+// axis a height h > 0 above the disk (the rings' flux through it, from the
+// Stokes stream function of a ring, integrated over the rings). It does not
+// depend on the skew (tests/aero/interference_test.cc: a Biot-Savart ring
+// sum at 60 and 85 deg); 1/2 as h -> 0, 1/(4 h^2) far away. Only the
+// fore-aft distribution changes with skew.
+double CylinderDiskMeanVelocity(double h);
+
 // InterferenceKind::kMutual: what a receiver rotor (in `source`'s wake, so
 // below it) induces at the source's own disk. `lower` is the receiver's state,
 // `upper_hub` / `upper_axis` the source's disk. The receiver's wake is a
-// semi-infinite vortex cylinder starting at its disk; on its axis, a distance
-// d upstream, the axial velocity is v_i (1 - d / sqrt(d^2 + R^2)) (v_i the
-// receiver's mean induced velocity), applied over the receiver's radius
-// around its axis. A hover model: the skew of the receiver's wake in forward
-// flight is not represented.
+// semi-infinite vortex cylinder starting at its disk, of the strength that
+// gives its mean induced velocity v_i at its own disk; over its radius around
+// its axis a distance d upstream, the footprint carries the cylinder's mean
+// normal velocity there, v_i 2 CylinderDiskMeanVelocity(d / R), uniformly.
+// The mean holds for any wake skew; the fore-aft gradient that skew adds is
+// not represented.
 WakeFootprint ComputeUpstreamFootprint(const WakeSource& lower, const Eigen::Vector3d& upper_hub,
                                        const Eigen::Vector3d& upper_axis);
 
