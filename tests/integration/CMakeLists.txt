@@ -17,3 +17,12 @@ target_compile_definitions(fault_test PRIVATE TRIMD_PATH="$<TARGET_FILE:trimd>"
   WORKER_PATH="$<TARGET_FILE:trim-worker>")
 add_dependencies(fault_test trimd trim-worker)
 gtest_discover_tests(fault_test PROPERTIES LABELS service TIMEOUT 120)
+
+# The shipped two-layer 5.21 case, in process (parser, validation, RunTrim,
+# worker::Evaluate).
+add_executable(two_layer_case_test two_layer_case_test.cc)
+target_include_directories(two_layer_case_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(two_layer_case_test PRIVATE rotortrim_casefile rotortrim_convert
+  rotortrim_trim rotortrim_worker Threads::Threads GTest::gtest_main)
+target_compile_definitions(two_layer_case_test PRIVATE ROTORTRIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_test(NAME two_layer_case_test COMMAND two_layer_case_test)

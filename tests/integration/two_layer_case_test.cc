@@ -1,0 +1,119 @@
+// The shipped two-layer case of the paper's 5.21 (cases/paper-5.21-two-layer.yaml),
+// trimmed end to end in process: the case-file parser, the request
+// validation, trim::RunTrim and the worker's evaluation adapter
+// (worker::Evaluate, the code a trim-worker rank runs), two points of a
+// batch at a time. Checks the claim that layer 2 converges in at
+// most 2 Newton iterations after layer 1, and guards the layer-2 evaluation
+// counts and controls recorded in docs/validation.md section 9.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <future>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "client/case_file.h"
+#include "proto/convert/case_convert.h"
+#include "server/trim/trim_runner.h"
+#include "worker/evaluate.h"
+
+namespace rotortrim {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+
+struct Trimmed {
+  trim::TrimSummary summary;
+  std::vector<int> free;
+};
+
+// Trims the shipped case with layer 2's Jacobian policy `jacobian`.
+Trimmed TrimShipped(const std::string& jacobian) {
+  absl::StatusOr<v1::TrimRequest> parsed =
+      client::ParseCaseFile(std::string(ROTORTRIM_SOURCE_DIR) + "/cases/paper-5.21-two-layer.yaml");
+  EXPECT_TRUE(parsed.ok()) << parsed.status();
+  v1::TrimRequest request = *parsed;
+  request.mutable_layers(1)->set_jacobian(jacobian == "fd" ? "" : jacobian);
+  request = convert::WithModelDefaults(request);
+  absl::StatusOr<convert::ValidatedRequest> valid = convert::ValidateRequest(request);
+  EXPECT_TRUE(valid.ok()) << valid.status();
+
+  auto evaluate_point = [&](int layer, const trim::PointRequest& p) -> v1::EvaluationResult {
+    v1::Assignment a;
+    a.set_evaluation_id("test");
+    *a.mutable_case_() = request.case_();
+    *a.mutable_layer() = request.layers(layer);
+    const char* vars[] = {"shaft", "theta0", "theta1c", "theta1s"};
+    for (int r = 0; r < request.case_().rotors_size(); ++r) {
+      for (int v = 0; v < trim::kVarsPerRotor; ++v) {
+        v1::ControlValue* cv = a.add_controls();
+        cv->set_name(absl::StrCat(request.case_().rotors(r).name(), ".", vars[v]));
+        cv->set_value_deg(p.slots_rad[r * trim::kVarsPerRotor + v] * kRadToDeg);
+      }
+    }
+    return worker::Evaluate(a, aero::Partition{});
+  };
+  trim::LayerEvaluator evaluate = [&](int layer, int, const std::vector<trim::PointRequest>& batch)
+      -> absl::StatusOr<std::vector<trim::PointLoads>> {
+    std::vector<v1::EvaluationResult> results(batch.size());
+    for (size_t start = 0; start < batch.size(); start += 2) {
+      std::vector<std::future<void>> running;
+      for (size_t j = start; j < std::min(batch.size(), start + 2); ++j) {
+        running.push_back(std::async(std::launch::async,
+                                     [&, j] { results[j] = evaluate_point(layer, batch[j]); }));
+      }
+      for (auto& f : running) f.get();
+    }
+    std::vector<trim::PointLoads> out;
+    for (const v1::EvaluationResult& r : results) {
+      if (!r.ok()) return absl::InternalError(r.error());
+      trim::PointLoads pl;
+      pl.total = convert::LoadsFromProto(r.loads());
+      out.push_back(pl);
+    }
+    return out;
+  };
+  absl::StatusOr<trim::TrimSummary> s = trim::RunTrim(valid->trim, evaluate);
+  EXPECT_TRUE(s.ok()) << s.status();
+  return {*s, trim::FreeControls(valid->trim)};
+}
+
+TEST(PaperTwoLayerCase, LayerTwoConvergesInTwoNewtonIterations) {
+  const Trimmed fd = TrimShipped("fd");
+  ASSERT_EQ(fd.summary.layers.size(), 2u);
+  const trim::NewtonSummary& l1 = fd.summary.layers[0].newton;
+  const trim::NewtonSummary& l2 = fd.summary.layers[1].newton;
+  ASSERT_TRUE(fd.summary.converged) << fd.summary.message;
+  std::printf("5.21 two-layer, fd: layer 2 %d iterations, %d evaluations; controls (deg)",
+              l2.iterations, l2.evaluations);
+  for (Eigen::Index i = 0; i < l2.x.size(); ++i) {
+    std::printf(" %.3f (%+.3f)", l2.x[i] * kRadToDeg, (l2.x[i] - l1.x[i]) * kRadToDeg);
+  }
+  std::printf("\n");
+  // The paper: 1-2 Newton iterations after layer 1. Measured: 2 (9 evaluations).
+  EXPECT_LE(l2.iterations, 2);
+  EXPECT_LE(l2.evaluations, 9);
+  // docs/validation.md 9.2: theta0 8.363, theta1c 0.917, theta1s -5.551 deg
+  // (the controls converge to within the layer tolerance, ~0.005 deg).
+  EXPECT_NEAR(l2.x[0] * kRadToDeg, 8.363, 0.01);
+  EXPECT_NEAR(l2.x[1] * kRadToDeg, 0.917, 0.01);
+  EXPECT_NEAR(l2.x[2] * kRadToDeg, -5.551, 0.01);
+}
+
+TEST(PaperTwoLayerCase, BroydenSpendsNPlusThreeLayerTwoEvaluations) {
+  const Trimmed b = TrimShipped("broyden");
+  ASSERT_TRUE(b.summary.converged) << b.summary.message;
+  const trim::NewtonSummary& l2 = b.summary.layers[1].newton;
+  std::printf("5.21 two-layer, broyden: layer 2 %d iterations, %d evaluations (%d FD)\n",
+              l2.iterations, l2.evaluations, l2.jacobian_evaluations);
+  // N = 3 free controls. Measured 6 = N + 3; the goal N + 2 is not
+  // met (docs/validation.md 9.3 explains why); this guards against losing more.
+  EXPECT_LE(l2.evaluations, 6);
+  EXPECT_EQ(l2.jacobian_evaluations, 3);
+}
+
+}  // namespace
+}  // namespace rotortrim
