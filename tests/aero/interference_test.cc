@@ -158,6 +158,48 @@ TEST(SkewedCylinder, ClosedFormRingSumAndSkewFreeDiskMean) {
   EXPECT_NEAR(CylinderDiskMeanVelocity(20.0), 1.0 / (4 * 20.0 * 20.0), 0.02 / (4 * 400.0));
 }
 
+// The fore-aft gradient: zero in hover, growing with skew, the table's
+// interpolation against the direct least-squares slope, and the upstream
+// footprint of a lower rotor in forward flight (more downwash aft, the
+// skew-free mean unchanged).
+TEST(SkewedCylinder, ForeAftGradientAndUpstreamFootprint) {
+  const double h = 0.185;
+  EXPECT_EQ(CylinderForeAftGradient(h, 0.0), 0.0);
+  double previous = 0.0;
+  for (double chi_deg : {15.0, 45.0, 75.0, 89.0}) {
+    const double g = CylinderForeAftGradient(h, Deg(chi_deg));
+    double num = 0, den = 0;
+    for (double z : {-0.7, -0.35, 0.35, 0.7}) {
+      num += z * SkewedCylinderNormalVelocity(h, 0.0, z, Deg(chi_deg));
+      den += z * z;
+    }
+    std::printf("skew %.0f deg: fore-aft gradient %.5f per radius (direct %.5f)\n", chi_deg, g,
+                num / den);
+    EXPECT_NEAR(g, num / den, 2e-3 * std::abs(num / den)) << chi_deg;
+    EXPECT_GT(g, previous) << chi_deg;
+    previous = g;
+  }
+
+  WakeSource lower;
+  lower.hub = Eigen::Vector3d(0, -0.185, 0);
+  lower.radius_m = 1.0;
+  lower.tip_speed_m_s = 200.0;
+  lower.lambda_induced = 0.03;
+  lower.lambda = 0.04;
+  lower.mu = 0.2;  // skew atan(0.2 / 0.04) = 79 deg, wake towards +Z (aft)
+  const Eigen::Vector3d hub = Eigen::Vector3d::Zero(), axis = Eigen::Vector3d::UnitY();
+  const WakeFootprint f = ComputeUpstreamFootprint(lower, hub, axis);
+  ASSERT_TRUE(f.present);
+  const double v_i = 0.03 * 200.0;
+  EXPECT_NEAR(f.velocity.y(), -2.0 * CylinderDiskMeanVelocity(0.185) * v_i, 1e-12);
+  EXPECT_NEAR(f.gradient_dir.z(), 1.0, 1e-12);
+  EXPECT_LT(f.velocity_gradient.y(), 0.0);  // more downwash aft
+  EXPECT_NEAR(f.velocity_gradient.y(),
+              -2.0 * CylinderForeAftGradient(0.185, std::atan2(0.2, 0.04)) * v_i, 1e-12);
+  lower.mu = 0.0;  // hover: uniform
+  EXPECT_EQ(ComputeUpstreamFootprint(lower, hub, axis).velocity_gradient.norm(), 0.0);
+}
+
 TEST(Interference, CoaxialLowerRotorLosesThrustAndPaysPower) {
   ActuatorOptions on;
   on.inflow = InflowKind::kBemt;

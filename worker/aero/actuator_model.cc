@@ -380,7 +380,8 @@ class RotorSolver {
           Eigen::Vector3d v = Eigen::Vector3d::Zero();
           for (const WakeFootprint& w : wakes) {
             if (!w.present) continue;
-            v += WakeCoverage((p - w.center).norm(), w.radius_m, dr_) * w.velocity;
+            v += WakeCoverage((p - w.center).norm(), w.radius_m, dr_) *
+                 (w.velocity + w.velocity_gradient * (p - w.center).dot(w.gradient_dir));
           }
           interference_[Index(s, j)] = blade_to_wind_[s].transpose() * v;
           const int c = Component(j);

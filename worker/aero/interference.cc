@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <numbers>
 #include <vector>
 
@@ -137,27 +140,73 @@ double IntegrateOverRings(const F& f, double u_star, double width, double fine) 
   return sum;
 }
 
-}  // namespace
-
-double SkewedCylinderNormalVelocity(double h, double x, double z, double chi_rad) {
+// SkewedCylinderNormalVelocity with u-panels of at most `width`.
+double SkewedCylinderNormalVelocityAt(double h, double x, double z, double chi_rad, double width) {
   const double c = std::cos(chi_rad), s = std::sin(chi_rad);
   // The ring at distance l along the wake lies h + l cos chi below the
   // point, its centre l sin chi along z (downstream); the field is even in
   // the axial offset.
   auto at = [&](double l) { return RingNormalVelocity(h + l * c, std::hypot(x, z - l * s)); };
-  const double fine = std::clamp(0.25 * h, 1e-3, 0.01);
+  const double fine = std::clamp(0.25 * h, 1e-3, width);
   return IntegrateOverRings(at, 0.0, fine, fine);
 }
 
-double CylinderDiskMeanVelocity(double h) {
-  // It depends on the rotor spacing alone, the same in every pass and
-  // evaluation of a case: the last value is kept (per thread; exact reuse).
-  thread_local double last_h = -1.0, last_value = 0.0;
-  if (h == last_h) return last_value;
-  last_value = IntegrateOverRings([&](double l) { return RingDiskMeanVelocity(h + l); }, 0.0, 0.02,
-                                  std::clamp(0.25 * h, 1e-3, 0.02));
-  last_h = h;
-  return last_value;
+}  // namespace
+
+double SkewedCylinderNormalVelocity(double h, double x, double z, double chi_rad) {
+  return SkewedCylinderNormalVelocityAt(h, x, z, chi_rad, 0.01);
+}
+
+namespace {
+
+// What the mutual model needs of a rotor spacing h (in radii): the disk mean
+// and the fore-aft gradient table. Both depend on h alone, the same in every
+// pass and evaluation of a case, so they are computed once per spacing and
+// kept, process-wide (bounded; the same values on every rank).
+struct SpacingTables {
+  double mean = 0;
+  std::vector<double> gradient;  // at skews 0, 2, ..., 90 deg
+};
+constexpr int kGradientSteps = 45;  // 2 deg of skew
+
+SpacingTables ComputeSpacingTables(double h) {
+  SpacingTables t;
+  t.mean = IntegrateOverRings([&](double l) { return RingDiskMeanVelocity(h + l); }, 0.0, 0.02,
+                              std::clamp(0.25 * h, 1e-3, 0.02));
+  t.gradient.assign(kGradientSteps + 1, 0.0);
+  for (int i = 1; i <= kGradientSteps; ++i) {
+    const double chi = 0.5 * std::numbers::pi * i / kGradientSteps;
+    double num = 0.0, den = 0.0;
+    for (double z : {-0.7, -0.35, 0.35, 0.7}) {
+      num += z * SkewedCylinderNormalVelocityAt(h, 0.0, z, chi, 0.02);
+      den += z * z;
+    }
+    t.gradient[i] = num / den;
+  }
+  return t;
+}
+
+const SpacingTables& TablesFor(double h) {
+  static std::mutex mu;
+  static std::map<double, std::unique_ptr<SpacingTables>> cache;
+  std::lock_guard lock(mu);
+  auto it = cache.find(h);
+  if (it != cache.end()) return *it->second;
+  if (cache.size() >= 64) cache.erase(cache.begin());  // bounded; entries are small
+  return *cache.emplace(h, std::make_unique<SpacingTables>(ComputeSpacingTables(h))).first->second;
+}
+
+}  // namespace
+
+double CylinderDiskMeanVelocity(double h) { return TablesFor(h).mean; }
+
+double CylinderForeAftGradient(double h, double chi_rad) {
+  const std::vector<double>& table = TablesFor(h).gradient;
+  const double at =
+      std::clamp(chi_rad, 0.0, 0.5 * std::numbers::pi) / (0.5 * std::numbers::pi) * kGradientSteps;
+  const int i = std::min(kGradientSteps - 1, static_cast<int>(at));
+  const double frac = at - i;
+  return (1.0 - frac) * table[i] + frac * table[i + 1];
 }
 
 WakeFootprint ComputeUpstreamFootprint(const WakeSource& lower, const Eigen::Vector3d& upper_hub,
@@ -171,8 +220,15 @@ WakeFootprint ComputeUpstreamFootprint(const WakeSource& lower, const Eigen::Vec
   f.center = lower.hub + t * lower.shaft_axis;
   const double r = lower.radius_m;
   const double factor = 2.0 * CylinderDiskMeanVelocity(d / r);
+  const double v_i = lower.lambda_induced * lower.tip_speed_m_s;
   f.radius_m = r;
-  f.velocity = -factor * lower.lambda_induced * lower.tip_speed_m_s * lower.shaft_axis;
+  f.velocity = -factor * v_i * lower.shaft_axis;
+  // Skewed wake: more downwash downstream, along the wake's in-plane direction.
+  const double chi = std::atan2(std::abs(lower.mu), std::max(lower.lambda, 0.0));
+  if (chi > 0.0) {
+    f.gradient_dir = lower.mu >= 0.0 ? lower.inplane : Eigen::Vector3d(-lower.inplane);
+    f.velocity_gradient = -2.0 * CylinderForeAftGradient(d / r, chi) * v_i / r * lower.shaft_axis;
+  }
   f.present = true;
   return f;
 }

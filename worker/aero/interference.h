@@ -50,6 +50,11 @@ struct WakeFootprint {
   Eigen::Vector3d center = Eigen::Vector3d::Zero();    // wind frame, m, in the receiver plane
   double radius_m = 0;                                 // r_w
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // induced velocity inside, m/s, wind frame
+  // Linear variation inside: at point p the velocity is
+  // velocity + velocity_gradient * ((p - center) . gradient_dir); zero for a
+  // uniform footprint.
+  Eigen::Vector3d gradient_dir = Eigen::Vector3d::UnitZ();      // unit, in the receiver plane
+  Eigen::Vector3d velocity_gradient = Eigen::Vector3d::Zero();  // m/s per m, wind frame
 };
 // kFullyDeveloped: v_w = 2 v_i, r_w = R / sqrt(2). kDeveloping: with d the
 // axial distance between the disks, v_w = v_i (1 + d / sqrt(d^2 + R^2)) (on
@@ -77,8 +82,17 @@ double SkewedCylinderNormalVelocity(double h, double x, double z, double chi_rad
 // Stokes stream function of a ring, integrated over the rings). It does not
 // depend on the skew (tests/aero/interference_test.cc: a Biot-Savart ring
 // sum at 60 and 85 deg); 1/2 as h -> 0, 1/(4 h^2) far away. Only the
-// fore-aft distribution changes with skew.
+// fore-aft distribution changes with skew. Computed once per h and kept
+// (process-wide).
 double CylinderDiskMeanVelocity(double h);
+
+// Fore-aft gradient of that normal velocity over the disk at height h > 0,
+// per radius and per unit strength: the least-squares slope along the
+// wake's in-plane direction through the points z = +-0.35, +-0.7 of the
+// diameter x = 0 (sum z v / sum z^2). Zero in hover, growing with skew
+// (more downwash downstream). Tabulated per h at 2 deg of skew on first use
+// (kept process-wide, as the disk mean) and interpolated linearly.
+double CylinderForeAftGradient(double h, double chi_rad);
 
 // InterferenceKind::kMutual: what a receiver rotor (in `source`'s wake, so
 // below it) induces at the source's own disk. `lower` is the receiver's state,
@@ -86,9 +100,10 @@ double CylinderDiskMeanVelocity(double h);
 // semi-infinite vortex cylinder starting at its disk, of the strength that
 // gives its mean induced velocity v_i at its own disk; over its radius around
 // its axis a distance d upstream, the footprint carries the cylinder's mean
-// normal velocity there, v_i 2 CylinderDiskMeanVelocity(d / R), uniformly.
-// The mean holds for any wake skew; the fore-aft gradient that skew adds is
-// not represented.
+// normal velocity there, v_i 2 CylinderDiskMeanVelocity(d / R), and the
+// fore-aft gradient of the skewed wake, v_i 2 CylinderForeAftGradient(d / R,
+// chi) / R along the wake's in-plane direction (skew chi = atan2(|mu|,
+// lambda), lambda clamped at 0).
 WakeFootprint ComputeUpstreamFootprint(const WakeSource& lower, const Eigen::Vector3d& upper_hub,
                                        const Eigen::Vector3d& upper_axis);
 
