@@ -39,7 +39,7 @@ def ct_figure():
     collectives = [5, 8, 12]
     unsteady = []
     for t in collectives:
-        out = run([os.path.join(BIN, "unsteady_bench"), "diag", "ct", "theta0=%g" % t])
+        out = run([os.path.join(BIN, "unsteady_bench"), "diag", "ct", "theta0=%g" % t, "maxrev=16"])
         rows = re.findall(r"rev\s+\d+ unconverged\s+\d+\s+CFX \S+ CFY (\S+)", out)
         unsteady.append(float(rows[-1]))
     plot({"title": "Caradonna & Tung hover, M_tip 0.439", "xlabel": "collective (deg)",

@@ -19,7 +19,12 @@ using testing::Deg;
 
 TEST(UnsteadyValidation, CaradonnaTungHoverThrustWithinFifteenPercent) {
   const CaseSpec c = testing::CaradonnaTungCase();
-  UnsteadyOptions o;  // defaults: 10 deg step, 20 panels, 3-revolution wake
+  // Defaults (10 deg step, 20 panels, 3-revolution wake) but 16 revolutions
+  // allowed: the hover wake's starting transient is a damped oscillation
+  // that the default cap of 8 cuts short (7.4e-3 change in revolution 8);
+  // it reaches the 1e-4 periodicity in revolution 16.
+  UnsteadyOptions o;
+  o.max_revolutions = 16;
   const absl::StatusOr<UnsteadyResult> res = EvaluateUnsteady(c, {Controls(0, Deg(8))}, o);
   ASSERT_TRUE(res.ok()) << res.status();
   const UnsteadyRotorResult& rr = res->rotors[0];
@@ -31,12 +36,12 @@ TEST(UnsteadyValidation, CaradonnaTungHoverThrustWithinFifteenPercent) {
       rr.power_coefficient, res->revolutions, res->periodic ? 1 : 0, res->last_change);
   EXPECT_NEAR(rr.thrust_coefficient, measured, 0.15 * measured);
   EXPECT_GT(rr.power_coefficient, 0.0);
-  // Hover, one rotor about its hub: C_FY equals C_T, no side forces.
+  EXPECT_TRUE(res->periodic) << res->last_change;
+  // Hover, one rotor about its hub: C_FY equals C_T, no side forces once
+  // periodic (measured ~1e-9).
   EXPECT_NEAR(res->total.cfy, rr.thrust_coefficient, 1e-12);
-  // The hover free wake is not exactly periodic (last_change ~ 2%): small
-  // in-plane forces remain.
-  EXPECT_NEAR(res->total.cfx, 0.0, 1e-2 * rr.thrust_coefficient);
-  EXPECT_NEAR(res->total.cfz, 0.0, 1e-2 * rr.thrust_coefficient);
+  EXPECT_NEAR(res->total.cfx, 0.0, 1e-5 * rr.thrust_coefficient);
+  EXPECT_NEAR(res->total.cfz, 0.0, 1e-5 * rr.thrust_coefficient);
   EXPECT_LE(res->circulation_unconverged_steps, res->steps / 50);
 }
 
