@@ -1,10 +1,9 @@
-// The shipped two-layer case of the paper's 5.21 (cases/paper-5.21-two-layer.yaml),
-// trimmed end to end in process: the case-file parser, the request
-// validation, trim::RunTrim and the worker's evaluation adapter
-// (worker::Evaluate, the code a trim-worker rank runs), two points of a
-// batch at a time. Checks the claim that layer 2 converges in at
-// most 2 Newton iterations after layer 1, and guards the layer-2 evaluation
-// counts and controls recorded in docs/validation.md section 9.
+// The shipped two-layer cases of the paper's 5.21 (cases/paper-5.21-two-layer.yaml)
+// and of the Caradonna & Tung hover rotor, trimmed end to end in process: the case-file parser, the
+// request validation, trim::RunTrim and the worker's evaluation adapter (worker::Evaluate, the code
+// a trim-worker rank runs), two points of a batch at a time. Checks the claim that layer 2
+// converges in at most 2 Newton iterations after layer 1, and guards the layer-2 evaluation counts
+// and controls recorded in docs/validation.md section 9.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -30,13 +29,15 @@ struct Trimmed {
   std::vector<int> free;
 };
 
-// Trims the shipped case with layer 2's Jacobian policy `jacobian`.
-Trimmed TrimShipped(const std::string& jacobian) {
+// Trims the shipped case `file` (under cases/) with layer 2's Jacobian policy
+// `jacobian` ("" as in the file).
+Trimmed TrimShipped(const std::string& jacobian,
+                    const std::string& file = "paper-5.21-two-layer.yaml") {
   absl::StatusOr<v1::TrimRequest> parsed =
-      client::ParseCaseFile(std::string(ROTORTRIM_SOURCE_DIR) + "/cases/paper-5.21-two-layer.yaml");
+      client::ParseCaseFile(std::string(ROTORTRIM_SOURCE_DIR) + "/cases/" + file);
   EXPECT_TRUE(parsed.ok()) << parsed.status();
   v1::TrimRequest request = *parsed;
-  request.mutable_layers(1)->set_jacobian(jacobian == "fd" ? "" : jacobian);
+  if (!jacobian.empty()) request.mutable_layers(1)->set_jacobian(jacobian == "fd" ? "" : jacobian);
   request = convert::WithModelDefaults(request);
   absl::StatusOr<convert::ValidatedRequest> valid = convert::ValidateRequest(request);
   EXPECT_TRUE(valid.ok()) << valid.status();
@@ -113,6 +114,21 @@ TEST(PaperTwoLayerCase, BroydenSpendsNPlusThreeLayerTwoEvaluations) {
   // met (docs/validation.md 9.3 explains why); this guards against losing more.
   EXPECT_LE(l2.evaluations, 6);
   EXPECT_EQ(l2.jacobian_evaluations, 3);
+}
+
+// Hover, trimmed to the measured C_T of 0.00459 at 8 deg: the collective each
+// layer needs is its error as pitch. Measured: layer 1 (BEMT, which
+// overpredicts thrust by ~30%) 6.59 deg, layer 2 (free wake, periodic in
+// revolution 16) 8.24 deg.
+TEST(CaradonnaTungTwoLayerCase, FreeWakeNeedsTheMeasuredCollective) {
+  const Trimmed t = TrimShipped("", "caradonna-tung-hover-two-layer.yaml");
+  ASSERT_TRUE(t.summary.converged) << t.summary.message;
+  const double l1 = t.summary.layers[0].newton.x[0] * kRadToDeg;
+  const double l2 = t.summary.layers[1].newton.x[0] * kRadToDeg;
+  std::printf("C&T hover at the measured C_T: layer 1 %.3f deg, layer 2 %.3f deg (test: 8 deg)\n",
+              l1, l2);
+  EXPECT_LT(l1, 7.0);
+  EXPECT_NEAR(l2, 8.0, 0.5);
 }
 
 }  // namespace
