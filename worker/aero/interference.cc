@@ -186,22 +186,26 @@ SpacingTables ComputeSpacingTables(double h) {
   return t;
 }
 
-const SpacingTables& TablesFor(double h) {
+// Shared so that an entry evicted by another thread stays valid for its reader.
+std::shared_ptr<const SpacingTables> TablesFor(double h) {
   static std::mutex mu;
-  static std::map<double, std::unique_ptr<SpacingTables>> cache;
+  static std::map<double, std::shared_ptr<const SpacingTables>> cache;
   std::lock_guard lock(mu);
   auto it = cache.find(h);
-  if (it != cache.end()) return *it->second;
+  if (it != cache.end()) return it->second;
   if (cache.size() >= 64) cache.erase(cache.begin());  // bounded; entries are small
-  return *cache.emplace(h, std::make_unique<SpacingTables>(ComputeSpacingTables(h))).first->second;
+  auto t = std::make_shared<const SpacingTables>(ComputeSpacingTables(h));
+  cache.emplace(h, t);
+  return t;
 }
 
 }  // namespace
 
-double CylinderDiskMeanVelocity(double h) { return TablesFor(h).mean; }
+double CylinderDiskMeanVelocity(double h) { return TablesFor(h)->mean; }
 
 double CylinderForeAftGradient(double h, double chi_rad) {
-  const std::vector<double>& table = TablesFor(h).gradient;
+  const std::shared_ptr<const SpacingTables> tables = TablesFor(h);
+  const std::vector<double>& table = tables->gradient;
   const double at =
       std::clamp(chi_rad, 0.0, 0.5 * std::numbers::pi) / (0.5 * std::numbers::pi) * kGradientSteps;
   const int i = std::min(kGradientSteps - 1, static_cast<int>(at));
