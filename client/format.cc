@@ -203,9 +203,12 @@ nlohmann::ordered_json EvaluationToJson(const v1::Evaluation& e) {
   for (const auto& c : e.controls()) controls[c.name()] = c.value_deg();
   nlohmann::ordered_json rotors = nlohmann::ordered_json::array();
   for (const v1::RotorLoads& r : e.rotor_loads()) {
-    nlohmann::ordered_json rj = {{"rotor", r.rotor()},  {"loads", LoadsJson(r.loads())},
-                                 {"ct", r.ct()},        {"cq", r.cq()},
-                                 {"cp", r.cp()},        {"inflow_ratio", r.inflow_ratio()},
+    nlohmann::ordered_json rj = {{"rotor", r.rotor()},
+                                 {"loads", LoadsJson(r.loads())},
+                                 {"ct", r.ct()},
+                                 {"cq", r.cq()},
+                                 {"cp", r.cp()},
+                                 {"inflow_ratio", r.inflow_ratio()},
                                  {"figure_of_merit", r.figure_of_merit()},
                                  {"beta0_deg", r.beta0_deg()},
                                  {"beta1c_deg", r.beta1c_deg()},
@@ -233,6 +236,8 @@ nlohmann::ordered_json EvaluationToJson(const v1::Evaluation& e) {
                 {"periodic", u.periodic()},
                 {"last_change", u.last_change()},
                 {"steps", u.steps()},
+                {"circulation_unconverged_steps", u.circulation_unconverged_steps()},
+                {"circulation_fallback_steps", u.circulation_fallback_steps()},
                 {"histories", histories}};
   }
   return {{"id", e.id()},

@@ -235,6 +235,8 @@ TEST_F(ServiceTest, TwoLayerTrimActuatorThenUnsteadyWithBroyden) {
     ++unsteady_rows;
     ASSERT_TRUE(e["unsteady"].is_object()) << e.dump();
     EXPECT_GE(e["unsteady"]["revolutions"].get<int>(), 1);
+    EXPECT_EQ(e["unsteady"]["circulation_unconverged_steps"].get<int>(), 0) << e.dump();
+    EXPECT_GE(e["unsteady"]["circulation_fallback_steps"].get<int>(), 0);
     ASSERT_EQ(e["unsteady"]["histories"].size(), 4u);                 // 4 blades
     EXPECT_EQ(e["unsteady"]["histories"][0]["psi_deg"].size(), 12u);  // 360 / 30
     ASSERT_EQ(e["rotors"].size(), 1u);
