@@ -8,7 +8,7 @@
 // per-revolution averaged loads and unconverged circulation steps of one
 // evaluation; `unsteady_bench sweep 521|ct [key=value ...]` also evaluates
 // +-0.1 deg on every control and prints the forward differences (the trim's
-// Jacobian columns). Keys: ranks, theta0, theta1c, theta1s (deg), dpsi (deg),
+// Jacobian columns). Keys: ranks, theta0, theta1c, theta1s, shaft (deg), dpsi (deg),
 // panels, wake, maxrev, minrev, tol, core (vatistas|lamb_oseen), near (deg),
 // rc, delta, relax, ctol, maxit.
 #include <barrier>
@@ -79,10 +79,10 @@ void PrintResult(const Run& r) {
         k + 1, u.revolution_unconverged_steps[k], c.cfx, c.cfy, c.cfz, c.cmx, c.cmy, c.cmz);
   }
   std::printf(
-      "  %.2f s, %d revolutions, periodic %d, last change %.2e, unconverged %d of %d steps "
-      "(Gauss-Seidel fallback %d)\n",
-      r.seconds, u.revolutions, u.periodic ? 1 : 0, u.last_change, u.circulation_unconverged_steps,
-      u.steps, u.circulation_fallback_steps);
+      "  %.2f s, %d revolutions, periodic %d (period %d), last change %.2e, unconverged %d of %d "
+      "steps (Gauss-Seidel fallback %d), C_FY %.6e\n",
+      r.seconds, u.revolutions, u.periodic ? 1 : 0, u.period_revolutions, u.last_change,
+      u.circulation_unconverged_steps, u.steps, u.circulation_fallback_steps, u.total.cfy);
 }
 
 int Diagnose(int argc, char** argv) {
@@ -111,6 +111,8 @@ int Diagnose(int argc, char** argv) {
       u[0].theta1c = v * d;
     else if (k == "theta1s")
       u[0].theta1s = v * d;
+    else if (k == "shaft")
+      u[0].shaft = v * d;
     else if (k == "dpsi")
       o.dpsi = v * d;
     else if (k == "panels")

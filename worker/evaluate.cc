@@ -130,6 +130,7 @@ v1::EvaluationResult Evaluate(const v1::Assignment& a, const aero::Partition& pa
     info->set_steps(r->steps);
     info->set_circulation_unconverged_steps(r->circulation_unconverged_steps);
     info->set_circulation_fallback_steps(r->circulation_fallback_steps);
+    info->set_period_revolutions(r->period_revolutions);
     if (a.layer().unsteady().histories()) {
       for (size_t i = 0; i < r->rotors.size(); ++i) {
         const std::vector<aero::UnsteadyBladeHistory>& blades = r->rotors[i].blades;

@@ -5,6 +5,7 @@
 // Measured C_T at 8 deg collective: 0.00459. Goal: within 15%.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -99,6 +100,43 @@ TEST(UnsteadyValidation, Paper521LoadsAreSmoothInTheControls) {
                 up[i]);
     EXPECT_NEAR(up[i], down[i], 0.02 * std::abs(down[i])) << names[i];
   }
+}
+
+}  // namespace
+}  // namespace rotortrim::aero
+
+namespace rotortrim::aero {
+namespace {
+
+// The paper's large-shaft case 5.22 near its layer-2 answer (shaft 38.2 deg
+// forward, theta0 17.7 deg): the truncated 3-revolution wake settles into a
+// limit cycle of period 3 revolutions (C_FY alternating between ~2.717e-3
+// and ~2.752e-3 per revolution). The march detects it and reports the
+// averages over the cycle (docs/unsteady_model.md, "Periodicity").
+TEST(UnsteadyValidation, LimitCycleOfThreeRevolutionsIsDetectedAndAveraged) {
+  CaseSpec c = testing::Paper521Case();
+  RotorControls u = testing::Controls(Deg(38.18597), Deg(17.71589), Deg(-0.37968), Deg(-7.54308));
+  UnsteadyOptions o;
+  o.max_revolutions = 14;
+  const absl::StatusOr<UnsteadyResult> r = EvaluateUnsteady(c, {u}, o);
+  ASSERT_TRUE(r.ok()) << r.status();
+  std::printf("5.22 near its answer: %d revolutions, periodic %d, period %d, last change %.2e\n",
+              r->revolutions, r->periodic ? 1 : 0, r->period_revolutions, r->last_change);
+  EXPECT_TRUE(r->periodic);
+  EXPECT_EQ(r->period_revolutions, 3);
+  EXPECT_LE(r->last_change, o.periodic_tolerance);
+  ASSERT_GE(r->revolutions, 6);
+  // Per-revolution values differ by ~1%, the reported total is their mean
+  // over the last period.
+  const std::vector<Coefficients>& t = r->revolution_totals;
+  const int n = r->revolutions;
+  const double mean = (t[n - 1].cfy + t[n - 2].cfy + t[n - 3].cfy) / 3.0;
+  EXPECT_NEAR(r->total.cfy, mean, 1e-15);
+  const double lo = std::min({t[n - 1].cfy, t[n - 2].cfy, t[n - 3].cfy});
+  const double hi = std::max({t[n - 1].cfy, t[n - 2].cfy, t[n - 3].cfy});
+  EXPECT_GT(hi - lo, 5e-3 * mean);
+  // ... and each matches the one a period earlier.
+  EXPECT_NEAR(t[n - 1].cfy, t[n - 4].cfy, o.periodic_tolerance * mean);
 }
 
 }  // namespace

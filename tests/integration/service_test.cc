@@ -237,6 +237,8 @@ TEST_F(ServiceTest, TwoLayerTrimActuatorThenUnsteadyWithBroyden) {
     EXPECT_GE(e["unsteady"]["revolutions"].get<int>(), 1);
     EXPECT_EQ(e["unsteady"]["circulation_unconverged_steps"].get<int>(), 0) << e.dump();
     EXPECT_GE(e["unsteady"]["circulation_fallback_steps"].get<int>(), 0);
+    EXPECT_EQ(e["unsteady"]["periodic"].get<bool>(),
+              e["unsteady"]["period_revolutions"].get<int>() > 0);
     ASSERT_EQ(e["unsteady"]["histories"].size(), 4u);                 // 4 blades
     EXPECT_EQ(e["unsteady"]["histories"][0]["psi_deg"].size(), 12u);  // 360 / 30
     ASSERT_EQ(e["rotors"].size(), 1u);

@@ -133,6 +133,40 @@ struct Section {
   bool clamped = false;
 };
 
+// A periodic march of period P > 1 revolutions (a limit cycle): the result's
+// loads become the averages over the last P revolutions (`revs` holds every
+// revolution's rotor averages; the histories stay the last revolution's).
+void AverageOverPeriod(const std::vector<std::vector<UnsteadyRotorResult>>& revs,
+                       UnsteadyResult* result) {
+  const int period = result->period_revolutions;
+  const std::size_t last = revs.size();
+  std::array<double, 6> total{};
+  for (std::size_t i = 0; i < result->rotors.size(); ++i) {
+    UnsteadyRotorResult& rr = result->rotors[i];
+    std::array<double, 6> loads{};
+    double ct = 0, cq = 0, b0 = 0, b1c = 0, b1s = 0;
+    for (int j = 0; j < period; ++j) {
+      const UnsteadyRotorResult& r = revs[last - 1 - j][i];
+      const auto a = r.loads.AsArray();
+      for (int q = 0; q < 6; ++q) loads[q] += a[q] / period;
+      ct += r.thrust_coefficient / period;
+      cq += r.torque_coefficient / period;
+      b0 += r.beta0_rad / period;
+      b1c += r.beta1c_rad / period;
+      b1s += r.beta1s_rad / period;
+    }
+    rr.loads = Coefficients::FromArray(loads);
+    rr.thrust_coefficient = ct;
+    rr.torque_coefficient = cq;
+    rr.power_coefficient = cq;
+    rr.beta0_rad = b0;
+    rr.beta1c_rad = b1c;
+    rr.beta1s_rad = b1s;
+    for (int q = 0; q < 6; ++q) total[q] += loads[q];
+  }
+  result->total = Coefficients::FromArray(total);
+}
+
 class Solver {
  public:
   Solver(const CaseSpec& spec, std::vector<Rotor> rotors, const UnsteadyOptions& o,
@@ -606,8 +640,9 @@ absl::StatusOr<UnsteadyResult> Solver::Run() {
   std::vector<std::vector<double>> rev_psi(nb_), rev_beta(nb_);
   std::vector<double> rev_ct(nrot), rev_cq(nrot);
   std::vector<BladeLoads> loads;
-  std::array<double, 6> prev_avg{};
-  bool have_prev = false;
+  // Per completed revolution: the rotors' averages (without histories), for
+  // the multi-revolution periodicity test and the averages over a period.
+  std::vector<std::vector<UnsteadyRotorResult>> rev_rotors;
   int clamped_rev = 0, rev_unconverged = 0;
   const int max_steps = o_.max_revolutions * steps_per_rev_;
   for (int n = 0; n < max_steps; ++n) {
@@ -763,19 +798,36 @@ absl::StatusOr<UnsteadyResult> Solver::Run() {
     result.revolution_totals.push_back(result.total);
     result.revolution_unconverged_steps.push_back(rev_unconverged);
     rev_unconverged = 0;
-    if (have_prev) {
-      const double scale = std::max(
-          std::sqrt(total[0] * total[0] + total[1] * total[1] + total[2] * total[2]), 1e-6);
+    rev_rotors.push_back(result.rotors);
+    for (UnsteadyRotorResult& rr : rev_rotors.back()) rr.blades.clear();
+    // Periodicity (docs/unsteady_model.md): the smallest period P of
+    // 1..wake_revolutions revolutions such that each of the last P
+    // revolution averages matches the one P revolutions earlier.
+    const double scale =
+        std::max(std::sqrt(total[0] * total[0] + total[1] * total[1] + total[2] * total[2]), 1e-6);
+    auto change_over = [&](int period) {
       double change = 0;
-      for (int q = 0; q < 6; ++q) change = std::max(change, std::abs(total[q] - prev_avg[q]));
-      result.last_change = change / scale;
-      result.periodic = result.last_change <= o_.periodic_tolerance;
-      if (result.periodic && rev >= o_.min_revolutions) break;
-    } else {
-      result.last_change = std::numeric_limits<double>::infinity();
+      for (int j = 0; j < period; ++j) {
+        const auto a = result.revolution_totals[rev - 1 - j].AsArray();
+        const auto b = result.revolution_totals[rev - 1 - j - period].AsArray();
+        for (int q = 0; q < 6; ++q) change = std::max(change, std::abs(a[q] - b[q]));
+      }
+      return change / scale;
+    };
+    result.last_change = rev >= 2 ? change_over(1) : std::numeric_limits<double>::infinity();
+    result.periodic = result.last_change <= o_.periodic_tolerance;
+    result.period_revolutions = result.periodic ? 1 : 0;
+    for (int period = 2; !result.periodic && period <= o_.wake_revolutions && 2 * period <= rev;
+         ++period) {
+      const double change = change_over(period);
+      if (change <= o_.periodic_tolerance) {
+        result.periodic = true;
+        result.period_revolutions = period;
+        result.last_change = change;
+      }
     }
-    prev_avg = total;
-    have_prev = true;
+    if (result.period_revolutions > 1) AverageOverPeriod(rev_rotors, &result);
+    if (result.periodic && rev >= o_.min_revolutions) break;
   }
   return result;
 }

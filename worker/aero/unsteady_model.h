@@ -89,11 +89,17 @@ struct UnsteadyRotorResult {
 };
 
 struct UnsteadyResult {
-  Coefficients total;                       // sum of rotors, last-revolution average
+  Coefficients total;                       // sum of rotors, last-revolution (or period) average
   std::vector<UnsteadyRotorResult> rotors;  // case order
   int revolutions = 0;                      // reference-rotor revolutions marched
-  bool periodic = false;                    // last_change <= periodic_tolerance
-  double last_change = 0;  // relative change between the last two revolutions (docs)
+  // Periodic with a period of period_revolutions revolutions (1: the last
+  // two revolution averages agree within periodic_tolerance; P > 1, at most
+  // wake_revolutions: each of the last P revolution averages agrees with the
+  // one P revolutions earlier, a limit cycle of the truncated wake; the loads
+  // are then averages over the last P revolutions). 0 when not periodic.
+  bool periodic = false;
+  int period_revolutions = 0;
+  double last_change = 0;  // relative change over the detected period (1 if none; docs)
   int steps = 0;           // time steps marched
   int steps_per_revolution = 0;
   double time_step_s = 0;
