@@ -122,6 +122,12 @@ class Solver {
   std::string ControlList() const {
     return absl::StrCat("[", absl::StrJoin(p_.control_names, ", "), "]");
   }
+  // For a max-iterations message: when the best residual norm of the last
+  // kStagnationWindow base points (the current one `current` included) is
+  // not below half the best one before them and none of their steps was cut
+  // by step_limit, a hint that the outputs may be noisy or discontinuous at
+  // this tolerance; "" otherwise.
+  std::string StagnationHint(double current) const;
   // Index of the output with the largest |residual|/tolerance.
   Eigen::Index WorstOutput(const Eigen::VectorXd& residual) const;
   // Forward-difference Jacobian around x from the perturbed outputs (points
@@ -160,6 +166,25 @@ void Solver::Finish(Termination t, std::string message) {
   s_.termination = t;
   s_.message = std::move(message);
   done_ = true;
+}
+
+std::string Solver::StagnationHint(double current) const {
+  constexpr int kStagnationWindow = 4;
+  std::vector<double> norms;
+  for (const IterationRecord& h : s_.history) norms.push_back(h.residual_norm);
+  norms.push_back(current);
+  const int n = static_cast<int>(norms.size());
+  if (n < kStagnationWindow + 2) return "";
+  // Steps cut by step_limit explain slow progress by themselves.
+  for (int k = n - kStagnationWindow; k < n - 1; ++k) {
+    if (s_.history[k].step_limited) return "";
+  }
+  const double recent = *std::min_element(norms.end() - kStagnationWindow, norms.end());
+  const double before = *std::min_element(norms.begin(), norms.end() - kStagnationWindow);
+  if (!(recent > 0.5 * before)) return "";
+  return absl::StrCat("; the residual did not halve in the last ", kStagnationWindow,
+                      " iterations (best ", Num(recent), " against ", Num(before),
+                      " before): the outputs may be noisy or discontinuous at this tolerance");
 }
 
 Eigen::Index Solver::WorstOutput(const Eigen::VectorXd& residual) const {
@@ -346,7 +371,7 @@ NewtonSummary Solver::Run() {
       Finish(Termination::kMaxIterations,
              absl::StrCat("not converged after ", Plural(s_.iterations, "iteration", "iterations"),
                           " (max |residual|/tolerance = ", Num(record_->residual_norm), " on ",
-                          p_.output_names[worst], ")"));
+                          p_.output_names[worst], ")", StagnationHint(record_->residual_norm)));
       break;
     }
 

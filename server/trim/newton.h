@@ -167,7 +167,9 @@ struct NewtonCallbacks {
 // refresh_on_stall replaces an update by forward differences (see there).
 // After max_iterations steps the final point is evaluated alone (a one-point
 // batch: no Jacobian is needed any more); if it is not converged the result
-// is kMaxIterations. Non-finite outputs -> kNonFiniteOutputs; an evaluator
+// is kMaxIterations (its message adds a hint when the residual stopped
+// falling over the last 4 base points without step_limit cutting the steps:
+// noisy or discontinuous outputs). Non-finite outputs -> kNonFiniteOutputs; an evaluator
 // error (or a wrong number of results/outputs) -> kEvaluationFailed.
 //
 // Summary: x / y / residual are those of the last base point evaluated (x0

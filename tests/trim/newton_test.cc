@@ -563,6 +563,43 @@ TEST(SolveNewton, MaxIterations) {
                 " on " + problem.output_names[worst] + ")");
 }
 
+// A model whose outputs carry a deterministic, rough "noise" 20 tolerances
+// high cannot be solved to the tolerance: the max-iterations message says
+// the residual stopped falling.
+TEST(SolveNewton, StagnationIsNamedInTheMaxIterationsMessage) {
+  const Eigen::Matrix3d a = LinearMatrix();
+  const double tol = 1e-6;
+  Recorder rec;
+  rec.f = [&](const Eigen::VectorXd& x) -> Eigen::VectorXd {
+    Eigen::VectorXd y = a * x;
+    for (Eigen::Index i = 0; i < 3; ++i) y[i] += 20 * tol * std::sin(1e7 * x.sum() + i);
+    return y;
+  };
+  NewtonProblem problem =
+      MakeProblem(Eigen::Vector3d(0.0, 0.0, 0.0), a * Eigen::Vector3d(0.1, -0.05, 0.02), tol);
+  NewtonOptions options;
+  options.max_iterations = 8;
+  absl::StatusOr<NewtonSummary> s = SolveNewton(problem, options, rec.Evaluator());
+  ASSERT_TRUE(s.ok()) << s.status();
+  EXPECT_EQ(s->termination, Termination::kMaxIterations);
+  EXPECT_THAT(s->message, ::testing::HasSubstr("the residual did not halve in the last 4 "
+                                               "iterations"))
+      << s->message;
+
+  // Slow progress because every step is cut by step_limit: no such hint.
+  Recorder slow;
+  slow.f = Nonlinear;
+  NewtonProblem far =
+      MakeProblem(Eigen::Vector3d(-3, 3, -3), Nonlinear(Eigen::Vector3d(1.2, -0.8, 0.6)), 1e-10);
+  NewtonOptions limited;
+  limited.step_limit = 0.01;
+  limited.max_iterations = 8;
+  absl::StatusOr<NewtonSummary> t = SolveNewton(far, limited, slow.Evaluator());
+  ASSERT_TRUE(t.ok()) << t.status();
+  EXPECT_EQ(t->termination, Termination::kMaxIterations);
+  EXPECT_THAT(t->message, ::testing::Not(::testing::HasSubstr("did not halve"))) << t->message;
+}
+
 TEST(SolveNewton, AlreadyConvergedTakesNoStep) {
   Recorder rec;
   rec.f = [](const Eigen::VectorXd& x) -> Eigen::VectorXd { return x; };
