@@ -533,11 +533,16 @@ TEST(SolveNewton, CancelledBeforeAnyEvaluation) {
   EXPECT_EQ(s->x, problem.x0);
 }
 
+// The nonlinear model started far from its root, with a tolerance it cannot
+// reach in a few step-limited iterations.
+NewtonProblem FarFromTheNonlinearRoot() {
+  return MakeProblem(Eigen::Vector3d(-3, 3, -3), Nonlinear(Eigen::Vector3d(1.2, -0.8, 0.6)), 1e-10);
+}
+
 TEST(SolveNewton, MaxIterations) {
   Recorder rec;
   rec.f = Nonlinear;
-  NewtonProblem problem =
-      MakeProblem(Eigen::Vector3d(-3, 3, -3), Nonlinear(Eigen::Vector3d(1.2, -0.8, 0.6)), 1e-10);
+  NewtonProblem problem = FarFromTheNonlinearRoot();
   NewtonOptions options;
   options.step_limit = 0.1;
   options.max_iterations = 3;
@@ -589,12 +594,11 @@ TEST(SolveNewton, StagnationIsNamedInTheMaxIterationsMessage) {
   // Slow progress because every step is cut by step_limit: no such hint.
   Recorder slow;
   slow.f = Nonlinear;
-  NewtonProblem far =
-      MakeProblem(Eigen::Vector3d(-3, 3, -3), Nonlinear(Eigen::Vector3d(1.2, -0.8, 0.6)), 1e-10);
   NewtonOptions limited;
   limited.step_limit = 0.01;
   limited.max_iterations = 8;
-  absl::StatusOr<NewtonSummary> t = SolveNewton(far, limited, slow.Evaluator());
+  absl::StatusOr<NewtonSummary> t =
+      SolveNewton(FarFromTheNonlinearRoot(), limited, slow.Evaluator());
   ASSERT_TRUE(t.ok()) << t.status();
   EXPECT_EQ(t->termination, Termination::kMaxIterations);
   EXPECT_THAT(t->message, ::testing::Not(::testing::HasSubstr("did not halve"))) << t->message;
