@@ -122,13 +122,13 @@ constexpr double kGaussW[8] = {0.1012285362903763, 0.2223810344533745, 0.3137066
                                0.2223810344533745, 0.1012285362903763};
 
 // Integral over the rings' distance l in [0, inf) of f(l): l = u / (1 - u),
-// 8-point Gauss-Legendre on u-panels of width `width`, `fine` within 0.1 of
-// u_star (where the rings pass closest to the point).
+// 8-point Gauss-Legendre on u-panels of width `width`, `fine` for u < 0.1
+// (the rings nearest the disk).
 template <typename F>
-double IntegrateOverRings(const F& f, double u_star, double width, double fine) {
+double IntegrateOverRings(const F& f, double width, double fine) {
   double sum = 0.0;
   for (double u0 = 0.0; u0 < 1.0;) {
-    const double u1 = std::min(1.0, u0 + (std::abs(u0 - u_star) < 0.1 ? fine : width));
+    const double u1 = std::min(1.0, u0 + (u0 < 0.1 ? fine : width));
     const double mid = 0.5 * (u0 + u1), half = 0.5 * (u1 - u0);
     for (int q = 0; q < 8; ++q) {
       const double u = mid + half * kGaussX[q];
@@ -148,7 +148,7 @@ double SkewedCylinderNormalVelocityAt(double h, double x, double z, double chi_r
   // the axial offset.
   auto at = [&](double l) { return RingNormalVelocity(h + l * c, std::hypot(x, z - l * s)); };
   const double fine = std::clamp(0.25 * h, 1e-3, width);
-  return IntegrateOverRings(at, 0.0, fine, fine);
+  return IntegrateOverRings(at, fine, fine);
 }
 
 }  // namespace
@@ -171,7 +171,7 @@ constexpr int kGradientSteps = 45;  // 2 deg of skew
 
 SpacingTables ComputeSpacingTables(double h) {
   SpacingTables t;
-  t.mean = IntegrateOverRings([&](double l) { return RingDiskMeanVelocity(h + l); }, 0.0, 0.02,
+  t.mean = IntegrateOverRings([&](double l) { return RingDiskMeanVelocity(h + l); }, 0.02,
                               std::clamp(0.25 * h, 1e-3, 0.02));
   t.gradient.assign(kGradientSteps + 1, 0.0);
   for (int i = 1; i <= kGradientSteps; ++i) {
