@@ -640,8 +640,9 @@ absl::StatusOr<UnsteadyResult> Solver::Run() {
   std::vector<std::vector<double>> rev_psi(nb_), rev_beta(nb_);
   std::vector<double> rev_ct(nrot), rev_cq(nrot);
   std::vector<BladeLoads> loads;
-  // Per completed revolution: the rotors' averages (without histories), for
-  // the multi-revolution periodicity test and the averages over a period.
+  // The last wake_revolutions completed revolutions: the rotors' averages
+  // (without histories), for the multi-revolution periodicity test and the
+  // averages over a period.
   std::vector<std::vector<UnsteadyRotorResult>> rev_rotors;
   int clamped_rev = 0, rev_unconverged = 0;
   const int max_steps = o_.max_revolutions * steps_per_rev_;
@@ -800,6 +801,10 @@ absl::StatusOr<UnsteadyResult> Solver::Run() {
     rev_unconverged = 0;
     rev_rotors.push_back(result.rotors);
     for (UnsteadyRotorResult& rr : rev_rotors.back()) rr.blades.clear();
+    // A period is at most wake_revolutions long: older revolutions are not needed.
+    if (static_cast<int>(rev_rotors.size()) > o_.wake_revolutions) {
+      rev_rotors.erase(rev_rotors.begin());
+    }
     // Periodicity (docs/unsteady_model.md): the smallest period P of
     // 1..wake_revolutions revolutions such that each of the last P
     // revolution averages matches the one P revolutions earlier.
@@ -815,15 +820,15 @@ absl::StatusOr<UnsteadyResult> Solver::Run() {
       return change / scale;
     };
     result.last_change = rev >= 2 ? change_over(1) : std::numeric_limits<double>::infinity();
-    result.periodic = result.last_change <= o_.periodic_tolerance;
-    result.period_revolutions = result.periodic ? 1 : 0;
-    for (int period = 2; !result.periodic && period <= o_.wake_revolutions && 2 * period <= rev;
-         ++period) {
-      const double change = change_over(period);
+    result.periodic = false;
+    result.period_revolutions = 0;
+    for (int period = 1; period <= o_.wake_revolutions && 2 * period <= rev; ++period) {
+      const double change = period == 1 ? result.last_change : change_over(period);
       if (change <= o_.periodic_tolerance) {
         result.periodic = true;
         result.period_revolutions = period;
         result.last_change = change;
+        break;
       }
     }
     if (result.period_revolutions > 1) AverageOverPeriod(rev_rotors, &result);
