@@ -117,7 +117,7 @@ class Parser {
   Parser(std::string display_name, fs::path base_dir)
       : file_(std::move(display_name)), base_dir_(std::move(base_dir)) {}
 
-  TrimRequest Parse(const std::string& text);
+  TrimRequest Parse(const std::string& text, const std::vector<CaseOverride>& overrides);
 
   [[noreturn]] void Fail(const YAML::Node& at, const std::string& path,
                          const std::string& message) const {
@@ -125,7 +125,13 @@ class Parser {
   }
   [[noreturn]] void FailAtLine(int line, const std::string& path,
                                const std::string& message) const {
-    throw CaseError{absl::StrCat(file_, ":", line, ": ", path.empty() ? "" : path + ": ", message)};
+    const std::string where = path.empty() ? "" : path + ": ";
+    for (const auto& [key, origin] : replaced_) {
+      if (path == key || path.rfind(key + ".", 0) == 0 || path.rfind(key + "[", 0) == 0) {
+        throw CaseError{absl::StrCat(origin, ": ", where, message)};
+      }
+    }
+    throw CaseError{absl::StrCat(file_, ":", line, ": ", where, message)};
   }
 
   MapView Map(const YAML::Node& node, const std::string& path,
@@ -173,12 +179,16 @@ class Parser {
   void ParseTargets(const MapView& top, TrimRequest* request);
   void ParseTolerance(const MapView& top, TrimRequest* request);
   void ParseLayer(const YAML::Node& n, const std::string& path, int index, v1::Layer* layer);
+  // Replaces the value at o.key in the document (see CaseOverride).
+  void ApplyOverride(YAML::Node root, const CaseOverride& o);
 
   std::string file_;
   fs::path base_dir_;
   int free_controls_ = 0;
   std::vector<std::string> link_names_;  // linked controls, for target messages
   std::vector<Entry> null_values_;       // map entries with an empty value
+  // Key paths whose value was replaced, and where the replacement came from.
+  std::vector<std::pair<std::string, std::string>> replaced_;
 };
 
 Entry MapView::Require(const std::string& key) const {
@@ -962,7 +972,83 @@ void Parser::ParseLayer(const YAML::Node& n, const std::string& path, int index,
   }
 }
 
-TrimRequest Parser::Parse(const std::string& text) {
+void Parser::ApplyOverride(YAML::Node root, const CaseOverride& o) {
+  auto fail = [&](const std::string& message) -> void {
+    throw CaseError{absl::StrCat(o.origin, ": ", message)};
+  };
+  YAML::Node value;
+  try {
+    value = YAML::Load(o.value);
+  } catch (const YAML::Exception& ex) {
+    fail(absl::StrCat("malformed value '", o.value, "': ", ex.msg));
+  }
+  if (value.IsNull()) fail("no value given");
+  if (o.key.empty()) fail("no key given");
+  YAML::Node node;
+  node.reset(root);  // rebinding; operator= would overwrite the root
+  std::string path;
+  std::string rest = o.key;
+  while (true) {
+    if (rest[0] == '[') {
+      const size_t close = rest.find(']');
+      size_t index = 0;
+      const std::string digits = rest.substr(1, close == std::string::npos ? 0 : close - 1);
+      if (close == std::string::npos || digits.empty() ||
+          !std::all_of(digits.begin(), digits.end(), [](char c) { return std::isdigit(c); })) {
+        fail(absl::StrCat("key '", o.key, "': expected [INDEX] after '", path, "'"));
+      }
+      index = std::stoul(digits);
+      if (!node.IsSequence()) fail(absl::StrCat(path, " is not a list in the case file"));
+      if (index >= node.size()) {
+        fail(absl::StrCat(path, " has ", node.size(), " entries in the case file, no [", index,
+                          "]"));
+      }
+      path = Index(path, index);
+      rest.erase(0, close + 1);
+      if (rest.empty()) {
+        node[index] = value;
+        break;
+      }
+      node.reset(node[index]);
+      if (rest[0] == '.') rest.erase(0, 1);
+      if (rest.empty()) fail(absl::StrCat("key '", o.key, "' ends with '.'"));
+    } else {
+      if (!node.IsMap()) {
+        fail(absl::StrCat(path.empty() ? "the top level" : path, " is not a map in the case file"));
+      }
+      // The longest existing key that the rest of the path starts with (keys
+      // such as "main.theta0" contain dots).
+      std::string key;
+      for (auto it = node.begin(); it != node.end(); ++it) {
+        if (!it->first.IsScalar()) continue;
+        const std::string& k = it->first.Scalar();
+        if (k.size() <= key.size()) continue;
+        if (rest == k || rest.rfind(k + ".", 0) == 0 || rest.rfind(k + "[", 0) == 0) key = k;
+      }
+      if (key.empty()) {
+        const bool one_key = path == "controls" || path == "targets" ||
+                             rest.find_first_of(".[") == std::string::npos;
+        if (!one_key) {
+          fail(absl::StrCat("no key '", rest.substr(0, rest.find_first_of(".[")), "' in ",
+                            path.empty() ? "the case file" : path + " of the case file"));
+        }
+        key = rest;
+      }
+      path = Join(path, key);
+      rest.erase(0, key.size());
+      if (rest.empty()) {
+        node[key] = value;
+        break;
+      }
+      if (rest[0] == '.') rest.erase(0, 1);
+      if (rest.empty()) fail(absl::StrCat("key '", o.key, "' ends with '.'"));
+      node.reset(node[key]);
+    }
+  }
+  replaced_.emplace_back(path, o.origin);
+}
+
+TrimRequest Parser::Parse(const std::string& text, const std::vector<CaseOverride>& overrides) {
   std::vector<YAML::Node> docs;
   try {
     docs = YAML::LoadAll(text);
@@ -974,7 +1060,8 @@ TrimRequest Parser::Parse(const std::string& text) {
     FailAtLine(1, "", "empty case file: expected a map of case keys");
   }
   if (docs.size() > 1) Fail(docs[1], "", "more than one YAML document ('---') in a case file");
-  const YAML::Node& root = docs[0];
+  YAML::Node root = docs[0];
+  for (const CaseOverride& o : overrides) ApplyOverride(root, o);
 
   const MapView top =
       Map(root, "",
@@ -1027,15 +1114,15 @@ TrimRequest Parser::Parse(const std::string& text) {
 
 }  // namespace
 
-absl::StatusOr<TrimRequest> ParseCaseText(const std::string& text,
-                                          const std::string& display_name) {
+absl::StatusOr<TrimRequest> ParseCaseText(const std::string& text, const std::string& display_name,
+                                          const std::vector<CaseOverride>& overrides) {
   std::error_code ec;
   fs::path dir = fs::path(display_name).parent_path();
   fs::path base = fs::absolute(dir.empty() ? fs::path(".") : dir, ec);
   if (ec) base = dir;
   Parser parser(display_name, base.lexically_normal());
   try {
-    return parser.Parse(text);
+    return parser.Parse(text, overrides);
   } catch (const CaseError& e) {
     return absl::InvalidArgumentError(e.message);
   } catch (const YAML::Exception& e) {
@@ -1045,7 +1132,8 @@ absl::StatusOr<TrimRequest> ParseCaseText(const std::string& text,
   }
 }
 
-absl::StatusOr<TrimRequest> ParseCaseFile(const std::string& path) {
+absl::StatusOr<TrimRequest> ParseCaseFile(const std::string& path,
+                                          const std::vector<CaseOverride>& overrides) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (f == nullptr) {
     return absl::NotFoundError(absl::StrCat(path, ": cannot read: ", std::strerror(errno)));
@@ -1058,7 +1146,7 @@ absl::StatusOr<TrimRequest> ParseCaseFile(const std::string& path) {
   const int err = errno;
   std::fclose(f);
   if (failed) return absl::NotFoundError(absl::StrCat(path, ": cannot read: ", std::strerror(err)));
-  return ParseCaseText(text, path);
+  return ParseCaseText(text, path, overrides);
 }
 
 }  // namespace rotortrim::client

@@ -20,20 +20,37 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "rotortrim/v1/trim.pb.h"
 
 namespace rotortrim::client {
 
+// One key of the case file replaced before parsing (`trimctl sweep --set` /
+// `--vary`). `key` is a key path as in the parser's messages:
+// "flight.advance_ratio", "rotors[0].tip_mach", "controls.main.shaft.value",
+// "targets.CFY", "layers[1].dpsi". Every map and list on the way must exist
+// in the file; the last key may be new (in `controls` and `targets` the rest
+// of the path is one key, e.g. "targets.upper.CMY"). `value` is YAML text (a
+// scalar, or a flow list / map). Errors in a replaced value are reported as
+// "ORIGIN: KEY: message" instead of "FILE:LINE: KEY: message".
+struct CaseOverride {
+  std::string key;
+  std::string value;
+  std::string origin;  // e.g. "--vary flight.advance_ratio=0.35"
+};
+
 // Reads and parses the case file at `path`. Relative C81 airfoil paths are
 // resolved against the directory of `path`; TrimRequest.source = `path`.
-absl::StatusOr<rotortrim::v1::TrimRequest> ParseCaseFile(const std::string& path);
+absl::StatusOr<rotortrim::v1::TrimRequest> ParseCaseFile(
+    const std::string& path, const std::vector<CaseOverride>& overrides = {});
 
 // Parses case text. `display_name` is used as FILE in error messages, as
 // TrimRequest.source, for the default case name (its file stem) and, through
 // its directory, to resolve relative C81 airfoil paths.
-absl::StatusOr<rotortrim::v1::TrimRequest> ParseCaseText(const std::string& text,
-                                                         const std::string& display_name);
+absl::StatusOr<rotortrim::v1::TrimRequest> ParseCaseText(
+    const std::string& text, const std::string& display_name,
+    const std::vector<CaseOverride>& overrides = {});
 
 }  // namespace rotortrim::client

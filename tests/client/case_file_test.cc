@@ -735,6 +735,88 @@ TEST(ParseCaseText, EveryErrorClassNamesFileLineAndKey) {
   }
 }
 
+// --- Overrides (trimctl sweep --set / --vary) ---
+
+CaseOverride Set(const std::string& key, const std::string& value) {
+  return CaseOverride{key, value, "--set " + key + "=" + value};
+}
+
+TEST(ParseCaseTextOverrides, ReplaceKeysInFlowAndBlockMapsListsAndDottedKeys) {
+  absl::StatusOr<v1::TrimRequest> r =
+      ParseCaseText(kBase, kFile,
+                    {Set("flight.advance_ratio", "0.35"),    // inside a flow map
+                     Set("rotors[0].tip_mach", "0.5"),       // through a list
+                     Set("rotors[0].hub", "[0, 1.5, 0]"),    // a flow list as the value
+                     Set("controls.main.shaft.value", "4"),  // a key with a dot
+                     Set("controls.main.theta0", "{init: 7}"), Set("targets.CFY", "0.007"),
+                     Set("flight.density", "1.0"),  // a new key
+                     Set("layers[0].radial", "24")});
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_DOUBLE_EQ(r->case_().flight().advance_ratio(), 0.35);
+  EXPECT_DOUBLE_EQ(r->case_().flight().density_kg_m3(), 1.0);
+  EXPECT_DOUBLE_EQ(r->case_().rotors(0).tip_mach(), 0.5);
+  EXPECT_DOUBLE_EQ(r->case_().rotors(0).hub_m(1), 1.5);
+  EXPECT_DOUBLE_EQ(r->targets(0).value(), 0.007);
+  EXPECT_EQ(r->layers(0).radial(), 24);
+  for (const auto& c : r->controls()) {
+    if (c.name() == "main.shaft") {
+      EXPECT_TRUE(c.frozen());
+      EXPECT_DOUBLE_EQ(c.init_deg(), 4.0);
+    }
+    if (c.name() == "main.theta0") {
+      EXPECT_DOUBLE_EQ(c.init_deg(), 7.0);
+    }
+  }
+  // The file's text is untouched by an override of another key.
+  absl::StatusOr<v1::TrimRequest> plain = ParseCaseText(kBase, kFile);
+  ASSERT_TRUE(plain.ok());
+  EXPECT_DOUBLE_EQ(plain->case_().flight().advance_ratio(), 0.3);
+}
+
+TEST(ParseCaseTextOverrides, ErrorsNameTheOverrideOrTheFileLine) {
+  struct Case {
+    CaseOverride o;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {Set("flight.advance_ratio", "-0.1"),
+       "--set flight.advance_ratio=-0.1: flight.advance_ratio: must be >= 0, got -0.1"},
+      {Set("flight.advanc_ratio", "0.1"),
+       "--set flight.advanc_ratio=0.1: flight.advanc_ratio: unknown key"},
+      {Set("rotor.radius", "1"), "--set rotor.radius=1: no key 'rotor' in the case file"},
+      {Set("rotors[1].radius", "1"),
+       "--set rotors[1].radius=1: rotors has 1 entries in the case file, no [1]"},
+      {Set("rotors.radius", "1"), "--set rotors.radius=1: rotors is not a map in the case file"},
+      {Set("rotors[0].flap.model", "rigid"),
+       "--set rotors[0].flap.model=rigid: rotors[0].flap is not a map in the case file"},
+      {Set("rotors[x].radius", "1"),
+       "--set rotors[x].radius=1: key 'rotors[x].radius': expected [INDEX] after 'rotors'"},
+      {Set("rotors[0].hub", "[0, 1"),
+       "--set rotors[0].hub=[0, 1: malformed value '[0, 1': end of sequence flow not found"},
+      {Set("flight.speed", "10"),
+       "--set flight.speed=10: flight.speed: give exactly one of advance_ratio and speed, not "
+       "both"},
+      {Set("rotors[0].flap", "{model: articulated}"),
+       "--set rotors[0].flap={model: articulated}: rotors[0].flap.lock_number: missing required "
+       "key"},
+      {Set("controls.main.shaft.value", "95"),
+       "--set controls.main.shaft.value=95: controls.main.shaft.value: must be within [-90, 90] "
+       "degrees, got 95"},
+  };
+  for (const Case& c : cases) {
+    absl::StatusOr<v1::TrimRequest> r = ParseCaseText(kBase, kFile, {c.o});
+    ASSERT_FALSE(r.ok()) << c.message;
+    EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument) << c.message;
+    EXPECT_EQ(r.status().message(), c.message);
+  }
+  // An error elsewhere in the file keeps its FILE:LINE.
+  absl::StatusOr<v1::TrimRequest> r = ParseCaseText(With("    blades: 2\n", "    blades: two\n"),
+                                                    kFile, {Set("flight.advance_ratio", "0.2")});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().message(),
+            "cases/test.yaml:6: rotors[0].blades: expected an integer, got 'two'");
+}
+
 TEST(ParseCaseFile, ReadsAFile) {
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / ("case_file_test_" + std::to_string(getpid()));
