@@ -53,7 +53,16 @@ std::string Time(int64_t us) {
   return buf;
 }
 
-// Left-aligned columns separated by two spaces.
+std::string ControlsCompact(const v1::Evaluation& e) {
+  std::vector<std::string> parts;
+  for (const auto& c : e.controls()) {
+    if (!c.frozen()) parts.push_back(absl::StrFormat("%s=%.4f", c.name(), c.value_deg()));
+  }
+  return absl::StrJoin(parts, " ");
+}
+
+}  // namespace
+
 std::string Table(const std::vector<std::string>& header,
                   const std::vector<std::vector<std::string>>& rows) {
   std::vector<size_t> width(header.size());
@@ -85,16 +94,6 @@ std::string CsvField(const std::string& s) {
   }
   return q + "\"";
 }
-
-std::string ControlsCompact(const v1::Evaluation& e) {
-  std::vector<std::string> parts;
-  for (const auto& c : e.controls()) {
-    if (!c.frozen()) parts.push_back(absl::StrFormat("%s=%.4f", c.name(), c.value_deg()));
-  }
-  return absl::StrJoin(parts, " ");
-}
-
-}  // namespace
 
 nlohmann::ordered_json JobToJson(const v1::Job& job) {
   nlohmann::ordered_json j;

@@ -24,6 +24,12 @@ nlohmann::ordered_json JobsToJson(const std::vector<v1::Job>& jobs);
 std::string WorkersToTable(const std::vector<v1::WorkerInfo>& workers);
 nlohmann::ordered_json WorkersToJson(const std::vector<v1::WorkerInfo>& workers);
 
+// Left-aligned columns separated by two spaces, header first.
+std::string Table(const std::vector<std::string>& header,
+                  const std::vector<std::vector<std::string>>& rows);
+// A CSV field, quoted when it holds a comma, a quote or a newline.
+std::string CsvField(const std::string& s);
+
 // One line describing an event for `trimctl watch` (empty: nothing to print).
 std::string EventLine(const v1::JobEvent& e, const v1::TrimRequest& request);
 

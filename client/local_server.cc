@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <thread>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
@@ -17,6 +18,31 @@
 extern char** environ;
 
 namespace rotortrim::client {
+namespace {
+
+std::mutex g_running_mu;
+LocalServer* g_running = nullptr;  // the server to stop on an interrupt
+
+}  // namespace
+
+void HandleInterrupts() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  sigaddset(&set, SIGHUP);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  std::thread([set] {
+    int sig = 0;
+    while (sigwait(&set, &sig) != 0) {
+    }
+    {
+      std::lock_guard<std::mutex> lock(g_running_mu);
+      if (g_running != nullptr) g_running->Stop();
+    }
+    _exit(128 + sig);
+  }).detach();
+}
 
 std::string SelfDir() {
   std::error_code ec;
@@ -49,9 +75,17 @@ absl::StatusOr<std::string> LocalServer::Start(const LocalServerOptions& o) {
   posix_spawn_file_actions_addclose(&fa, pipe_fd[1]);
   posix_spawnattr_t attr;
   posix_spawnattr_init(&attr);
+  // trimd gets the default signal handling whatever trimctl blocks.
+  sigset_t none, defaults;
+  sigemptyset(&none);
+  sigemptyset(&defaults);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE}) sigaddset(&defaults, sig);
+  posix_spawnattr_setsigmask(&attr, &none);
+  posix_spawnattr_setsigdefault(&attr, &defaults);
   // Own process group: a Ctrl-C at the terminal reaches trimctl, which then
   // stops trimd in order (trimd stops its workers).
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+  posix_spawnattr_setflags(&attr,
+                           POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
   posix_spawnattr_setpgroup(&attr, 0);
   const int rc = posix_spawn(&pid_, o.trimd.c_str(), &fa, &attr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
@@ -61,6 +95,10 @@ absl::StatusOr<std::string> LocalServer::Start(const LocalServerOptions& o) {
     close(pipe_fd[0]);
     pid_ = -1;
     return absl::UnavailableError(absl::StrCat("cannot start trimd: ", std::strerror(rc)));
+  }
+  {
+    std::lock_guard<std::mutex> lock(g_running_mu);
+    g_running = this;
   }
   // Readiness: trimd prints "trimd listening on HOST:PORT" once it serves.
   FILE* f = fdopen(pipe_fd[0], "r");
@@ -104,6 +142,12 @@ absl::StatusOr<std::string> LocalServer::Start(const LocalServerOptions& o) {
 }
 
 void LocalServer::Stop() {
+  std::lock_guard<std::mutex> lock(mu_);
+  {
+    // Not while the interrupt thread holds it to call this very Stop.
+    std::unique_lock<std::mutex> running(g_running_mu, std::try_to_lock);
+    if (running.owns_lock() && g_running == this) g_running = nullptr;
+  }
   if (pid_ <= 0) return;
   kill(pid_, SIGTERM);
   int status;

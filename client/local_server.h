@@ -5,6 +5,7 @@
 
 #include <sys/types.h>
 
+#include <mutex>
 #include <string>
 
 #include "absl/status/statusor.h"
@@ -26,8 +27,15 @@ class LocalServer {
   void Stop();
 
  private:
+  std::mutex mu_;  // Stop may run on the interrupt thread
   pid_t pid_ = -1;
 };
+
+// Blocks SIGINT, SIGTERM and SIGHUP in the calling thread and handles them
+// on a thread of its own: the running LocalServer, if any, is stopped (trimd
+// stops its MPI workers), then the process exits with 128 + the signal. Call
+// it first in main, before any other thread exists (threads inherit the mask).
+void HandleInterrupts();
 
 // Directory of the running executable.
 std::string SelfDir();

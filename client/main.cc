@@ -6,10 +6,12 @@
 #include <cstdlib>
 
 #include "client/commands.h"
+#include "client/local_server.h"
 
 int main(int argc, char** argv) {
   using namespace rotortrim::client;
   signal(SIGPIPE, SIG_IGN);
+  HandleInterrupts();
   CLI::App app{"trimctl: submit, watch and query rotor trim jobs"};
   app.require_subcommand(1);
   GlobalOptions g;

@@ -1,0 +1,126 @@
+#include "client/trimd_client.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <iostream>
+
+#include "client/commands.h"
+#include "client/format.h"
+#include "proto/convert/case_convert.h"
+
+namespace rotortrim::client {
+
+std::unique_ptr<v1::TrimCoordinator::Stub> Connect(const std::string& server) {
+  grpc::ChannelArguments args;
+  args.SetMaxReceiveMessageSize(256 << 20);
+  return v1::TrimCoordinator::NewStub(
+      grpc::CreateCustomChannel(server, grpc::InsecureChannelCredentials(), args));
+}
+
+void SetDeadline(grpc::ClientContext& ctx, int seconds) {
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(seconds));
+}
+
+int RpcError(const std::string& server, const grpc::Status& s) {
+  switch (s.error_code()) {
+    case grpc::StatusCode::UNAVAILABLE:
+    case grpc::StatusCode::DEADLINE_EXCEEDED:
+      std::cerr << "trimctl: cannot reach trimd at " << server << ": " << s.error_message() << "\n";
+      return kUnreachable;
+    case grpc::StatusCode::INVALID_ARGUMENT:
+    case grpc::StatusCode::NOT_FOUND:
+    case grpc::StatusCode::FAILED_PRECONDITION:
+      std::cerr << "trimctl: " << s.error_message() << "\n";
+      return kBadInput;
+    default:
+      std::cerr << "trimctl: trimd error (" << s.error_code() << "): " << s.error_message() << "\n";
+      return kNotConverged;
+  }
+}
+
+int StatusExit(v1::JobStatus s) { return s == v1::JOB_STATUS_CONVERGED ? kOk : kNotConverged; }
+
+bool BadFormat(const std::string& format, std::initializer_list<const char*> allowed) {
+  for (const char* a : allowed) {
+    if (format == a) return false;
+  }
+  std::cerr << "trimctl: --format " << format << ": unknown format\n";
+  return true;
+}
+
+int Follow(v1::TrimCoordinator::Stub& stub, const std::string& server, const std::string& id,
+           bool quiet, v1::Job* final_job) {
+  grpc::ClientContext ctx;
+  v1::WatchTrimRequest req;
+  req.set_job_id(id);
+  auto reader = stub.WatchTrim(&ctx, req);
+  v1::JobEvent e;
+  v1::TrimRequest request;
+  const bool tty = isatty(STDERR_FILENO);
+  bool bar_shown = false;
+  int batch_dispatched = 0, batch_finished = 0;
+  bool finished = false;
+  auto clear_bar = [&] {
+    if (bar_shown) std::cerr << "\r\033[K";
+    bar_shown = false;
+  };
+  while (reader->Read(&e)) {
+    switch (e.kind()) {
+      case v1::JobEvent::KIND_SNAPSHOT:
+        request = e.job().request();
+        *final_job = e.job();
+        if (!quiet) {
+          std::cerr << "job " << id << " (" << request.case_().name()
+                    << "): " << convert::JobStatusName(e.job().status()) << "\n";
+        }
+        break;
+      case v1::JobEvent::KIND_EVALUATION_DISPATCHED:
+        ++batch_dispatched;
+        break;
+      case v1::JobEvent::KIND_EVALUATION_FINISHED:
+        ++batch_finished;
+        break;
+      case v1::JobEvent::KIND_JOB_FINISHED:
+        *final_job = e.job();
+        finished = true;
+        break;
+      default:
+        break;
+    }
+    if (e.kind() == v1::JobEvent::KIND_ITERATION_FINISHED) batch_dispatched = batch_finished = 0;
+    if (quiet) continue;
+    const std::string line = EventLine(e, request);
+    if (!line.empty()) {
+      clear_bar();
+      std::cerr << line << "\n";
+    } else if (tty && (e.kind() == v1::JobEvent::KIND_EVALUATION_DISPATCHED ||
+                       e.kind() == v1::JobEvent::KIND_EVALUATION_FINISHED)) {
+      const int width = 30;
+      const int total = std::max(batch_dispatched, 1);
+      const int filled = width * std::min(batch_finished, total) / total;
+      std::cerr << "\r\033[K[" << std::string(filled, '#') << std::string(width - filled, '.')
+                << "] " << e.evaluations_done() << " evaluations done, "
+                << e.evaluations_in_flight() << " in flight" << std::flush;
+      bar_shown = true;
+    }
+  }
+  clear_bar();
+  const grpc::Status s = reader->Finish();
+  if (!s.ok()) return RpcError(server, s);
+  if (!finished) {
+    std::cerr << "trimctl: watch ended before the job finished\n";
+    return kNotConverged;
+  }
+  // The finished event carries no history; fetch the full record.
+  grpc::ClientContext gctx;
+  SetDeadline(gctx);
+  v1::GetTrimRequest g;
+  g.set_job_id(id);
+  v1::Job full;
+  if (stub.GetTrim(&gctx, g, &full).ok()) *final_job = std::move(full);
+  return StatusExit(final_job->status());
+}
+
+}  // namespace rotortrim::client

@@ -1,0 +1,36 @@
+// What every trimctl subcommand that talks to trimd shares: the channel, RPC
+// deadlines, the mapping of RPC failures to exit codes, and following a job's
+// event stream to its end.
+#pragma once
+
+#include <grpcpp/grpcpp.h>
+
+#include <initializer_list>
+#include <memory>
+#include <string>
+
+#include "rotortrim/v1/trim.grpc.pb.h"
+
+namespace rotortrim::client {
+
+std::unique_ptr<v1::TrimCoordinator::Stub> Connect(const std::string& server);
+
+// Deadline of a unary RPC.
+void SetDeadline(grpc::ClientContext& ctx, int seconds = 30);
+
+// Reports an RPC failure on stderr and maps it to an exit code (ExitCode).
+int RpcError(const std::string& server, const grpc::Status& s);
+
+// kOk for a converged job, kNotConverged otherwise.
+int StatusExit(v1::JobStatus s);
+
+// True (and a message on stderr) when `format` is not one of `allowed`.
+bool BadFormat(const std::string& format, std::initializer_list<const char*> allowed);
+
+// Follows job `id` until it finishes: progress lines on stderr unless `quiet`,
+// the final job (with its history) in `final_job`. Returns the exit code:
+// StatusExit of the job, or RpcError's code when the stream fails.
+int Follow(v1::TrimCoordinator::Stub& stub, const std::string& server, const std::string& id,
+           bool quiet, v1::Job* final_job);
+
+}  // namespace rotortrim::client
