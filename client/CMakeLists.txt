@@ -1,7 +1,8 @@
 # trimctl: CLI adapter. The case-file parser is its own library (tests use it).
 include(case_file.cmake)
 
-add_library(rotortrim_client STATIC commands.cc format.cc local_server.cc trimd_client.cc)
+add_library(rotortrim_client STATIC commands.cc format.cc local_server.cc trimd_client.cc
+  sweep.cc sweep_plan.cc sweep_report.cc sweep_state.cc)
 target_include_directories(rotortrim_client PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rotortrim_client PUBLIC rotortrim_casefile rotortrim_convert rotortrim_proto
   gRPC::grpc++ nlohmann_json::nlohmann_json absl::str_format)

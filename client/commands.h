@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace rotortrim::client {
 
@@ -34,5 +35,27 @@ struct SolveOptions {
   bool no_reuse = false;
 };
 int CmdSolve(const SolveOptions& o);
+
+// `trimctl sweep` (docs/sweeps.md).
+struct SweepCommand {
+  std::string case_path;
+  std::vector<std::string> vary;  // KEY=V1,V2,... | KEY=START:STOP:STEP
+  std::vector<std::string> set;   // KEY=VALUE, every point
+  bool zip = false;
+  bool continuation = true;
+  std::string predictor = "secant";
+  std::string state;  // state file; empty: none (nothing to resume from)
+  int parallel = 4;   // chains followed at once
+  std::string format = "table";
+  bool quiet = false;
+  bool no_reuse = false;
+  // --local: a private trimd with local MPI workers, as `solve --local`.
+  bool local = false;
+  int workers = 2;
+  int ranks = 1;
+  std::string store = "rotortrim.sqlite";
+  std::string trimd;
+};
+int CmdSweep(const GlobalOptions& g, const SweepCommand& o);
 
 }  // namespace rotortrim::client

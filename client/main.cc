@@ -74,6 +74,43 @@ int main(int argc, char** argv) {
   solve->add_flag("--quiet,-q", so.quiet, "no progress on stderr");
   solve->add_flag("--no-reuse", so.no_reuse, "compute every evaluation, even if already stored");
 
+  SweepCommand sw;
+  bool no_continuation = false;
+  auto* sweep = app.add_subcommand(
+      "sweep", "trim a case over a grid of values; restartable with --state (docs/sweeps.md)");
+  sweep->add_option("CASE", sw.case_path, "case file (YAML)")->required();
+  // One value per occurrence, so that `--vary K=V CASE` leaves CASE alone.
+  sweep->add_option("--vary", sw.vary, "KEY=V1,V2,... or KEY=START:STOP:STEP (repeatable)")
+      ->required()
+      ->expected(1)
+      ->allow_extra_args(false)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  sweep->add_option("--set", sw.set, "KEY=VALUE for every point (repeatable)")
+      ->expected(1)
+      ->allow_extra_args(false)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  sweep->add_flag("--zip", sw.zip, "take the --vary lists together instead of their grid");
+  sweep->add_flag("--no-continuation", no_continuation,
+                  "every point starts from the case's init values");
+  sweep->add_option("--predictor", sw.predictor, "secant | previous: start of the next point")
+      ->capture_default_str();
+  sweep->add_option("--state", sw.state, "state file: run again to carry on where it stopped");
+  sweep->add_option("--parallel", sw.parallel, "chains followed at once")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sweep->add_option("--format", sw.format, "table | csv | json")->capture_default_str();
+  sweep->add_flag("--quiet,-q", sw.quiet, "no progress on stderr");
+  sweep->add_flag("--no-reuse", sw.no_reuse, "compute every evaluation, even if already stored");
+  sweep->add_flag("--local", sw.local, "start trimd and MPI workers on this machine");
+  sweep->add_option("--workers", sw.workers, "--local: mpirun worker jobs")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sweep->add_option("--ranks", sw.ranks, "--local: MPI ranks per worker")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sweep->add_option("--store", sw.store, "--local: SQLite store file")->capture_default_str();
+  sweep->add_option("--trimd", sw.trimd, "--local: trimd binary (default: beside trimctl)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -89,5 +126,9 @@ int main(int argc, char** argv) {
   if (*cancel) return CmdCancel(g, job_id);
   if (*workers) return CmdWorkers(g, format);
   if (*solve) return CmdSolve(so);
+  if (*sweep) {
+    sw.continuation = !no_continuation;
+    return CmdSweep(g, sw);
+  }
   return kBadInput;
 }

@@ -26,3 +26,11 @@ target_link_libraries(two_layer_case_test PRIVATE rotortrim_casefile rotortrim_c
   rotortrim_trim rotortrim_worker Threads::Threads GTest::gtest_main)
 target_compile_definitions(two_layer_case_test PRIVATE ROTORTRIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME two_layer_case_test COMMAND two_layer_case_test)
+
+add_executable(sweep_service_test sweep_service_test.cc)
+target_include_directories(sweep_service_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(sweep_service_test PRIVATE rotortrim_proto nlohmann_json::nlohmann_json
+  GTest::gtest_main)
+target_compile_definitions(sweep_service_test PRIVATE TRIMCTL_PATH="$<TARGET_FILE:trimctl>")
+add_dependencies(sweep_service_test trimd trimctl trim-worker)
+gtest_discover_tests(sweep_service_test PROPERTIES LABELS service TIMEOUT 300)

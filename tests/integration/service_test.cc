@@ -21,33 +21,6 @@ namespace {
 const std::string kTrimd = TRIMD_PATH;
 const std::string kTrimctl = TRIMCTL_PATH;
 
-// A forward-flight case on a linear airfoil: three targets, three free controls.
-constexpr const char* kForwardCase = R"yaml(
-name: it-forward
-flight: {advance_ratio: 0.2, density: 1.225, speed_of_sound: 340.3}
-rotors:
-  - name: main
-    blades: 4
-    radius: 5.0
-    root_cutout: 0.15
-    chord: 0.3
-    twist: -8.0
-    airfoil: {lift_slope: 5.73, cd0: 0.01}
-    tip_mach: 0.6
-    rotation: ccw
-    hub: [0, 0, 0]
-    flap: rigid
-controls:
-  main.theta0:  {init: 6.0}
-  main.theta1c: {init: 0.0}
-  main.theta1s: {init: 0.0}
-  main.shaft:   {value: 4.0, frozen: true}
-targets: {CFY: 0.006, CMX: 0.0, CMZ: 0.0}
-tolerance: {force: 1.0e-7, moment: 1.0e-8}
-layers:
-  - {model: actuator, inflow: uniform, radial: 24, azimuthal: 36, jacobian_step: 0.1, max_iterations: 20}
-)yaml";
-
 class ServiceTest : public ::testing::Test {
  protected:
   void SetUp() override {

@@ -1,5 +1,6 @@
-// Test and benchmark helper: a small one-rotor case (rotor "main", linear
-// airfoil) as the wire type, for requests built without a case file.
+// Test and benchmark helpers: a small one-rotor case (rotor "main", linear
+// airfoil) as the wire type, for requests built without a case file, and a
+// forward-flight case file for the tests that run trimctl.
 #pragma once
 
 #include <string>
@@ -7,6 +8,33 @@
 #include "rotortrim/v1/trim.pb.h"
 
 namespace rotortrim::testing {
+
+// A forward-flight case on a linear airfoil: three targets, three free controls.
+inline constexpr const char* kForwardCase = R"yaml(
+name: it-forward
+flight: {advance_ratio: 0.2, density: 1.225, speed_of_sound: 340.3}
+rotors:
+  - name: main
+    blades: 4
+    radius: 5.0
+    root_cutout: 0.15
+    chord: 0.3
+    twist: -8.0
+    airfoil: {lift_slope: 5.73, cd0: 0.01}
+    tip_mach: 0.6
+    rotation: ccw
+    hub: [0, 0, 0]
+    flap: rigid
+controls:
+  main.theta0:  {init: 6.0}
+  main.theta1c: {init: 0.0}
+  main.theta1s: {init: 0.0}
+  main.shaft:   {value: 4.0, frozen: true}
+targets: {CFY: 0.006, CMX: 0.0, CMZ: 0.0}
+tolerance: {force: 1.0e-7, moment: 1.0e-8}
+layers:
+  - {model: actuator, inflow: uniform, radial: 24, azimuthal: 36, jacobian_step: 0.1, max_iterations: 20}
+)yaml";
 
 inline void FillSmallCase(v1::Case* c, const std::string& name, double advance_ratio) {
   c->set_name(name);

@@ -1,0 +1,234 @@
+#include "client/sweep_state.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+
+namespace rotortrim::client {
+namespace {
+
+using Json = nlohmann::ordered_json;
+constexpr const char* kFormat = "rotortrim-sweep/1";
+
+const char* StateName(PointState s) {
+  switch (s) {
+    case PointState::kPending:
+      return "pending";
+    case PointState::kSubmitted:
+      return "submitted";
+    case PointState::kFinished:
+      return "finished";
+  }
+  return "pending";
+}
+
+Json Numbers(const std::map<std::string, double>& m) {
+  Json j = Json::object();
+  for (const auto& [k, v] : m) j[k] = v;
+  return j;
+}
+
+std::map<std::string, double> ToNumbers(const Json& j) {
+  std::map<std::string, double> m;
+  for (auto it = j.begin(); it != j.end(); ++it) m[it.key()] = it.value().get<double>();
+  return m;
+}
+
+Json SpecToJson(const SweepSpec& s) {
+  Json j;
+  j["case"] = s.case_path;
+  j["case_digest"] = s.case_digest;
+  Json set = Json::array();
+  for (const auto& [k, v] : s.set) set.push_back(Json::array({k, v}));
+  j["set"] = set;
+  Json axes = Json::array();
+  for (const SweepAxis& a : s.axes) axes.push_back(Json{{"key", a.key}, {"values", a.values}});
+  j["vary"] = axes;
+  j["zip"] = s.zip;
+  j["continuation"] = s.continuation;
+  j["predictor"] = s.predictor;
+  return j;
+}
+
+SweepSpec SpecFromJson(const Json& j) {
+  SweepSpec s;
+  s.case_path = j.at("case").get<std::string>();
+  s.case_digest = j.at("case_digest").get<std::string>();
+  for (const Json& p : j.at("set"))
+    s.set.emplace_back(p.at(0).get<std::string>(), p.at(1).get<std::string>());
+  for (const Json& a : j.at("vary")) {
+    s.axes.push_back(
+        SweepAxis{a.at("key").get<std::string>(), a.at("values").get<std::vector<std::string>>()});
+  }
+  s.zip = j.at("zip").get<bool>();
+  s.continuation = j.at("continuation").get<bool>();
+  s.predictor = j.at("predictor").get<std::string>();
+  return s;
+}
+
+Json PointToJson(const PointRecord& p) {
+  Json j;
+  j["state"] = StateName(p.state);
+  j["job_id"] = p.job_id;
+  j["start"] = Numbers(p.start);
+  j["start_from"] = p.start_from;
+  if (p.state == PointState::kFinished) {
+    j["status"] = p.status;
+    j["message"] = p.message;
+    j["controls"] = Numbers(p.controls);
+    j["loads"] = Numbers(p.loads);
+    j["iterations"] = p.iterations;
+    j["evaluations"] = p.evaluations;
+    j["cache_hits"] = p.cache_hits;
+    j["wall_seconds"] = p.wall_seconds;
+  }
+  return j;
+}
+
+PointRecord PointFromJson(const Json& j) {
+  PointRecord p;
+  const std::string state = j.at("state").get<std::string>();
+  if (state == "pending") {
+    p.state = PointState::kPending;
+  } else if (state == "submitted") {
+    p.state = PointState::kSubmitted;
+  } else if (state == "finished") {
+    p.state = PointState::kFinished;
+  } else {
+    throw std::runtime_error("unknown point state '" + state + "'");
+  }
+  p.job_id = j.at("job_id").get<std::string>();
+  p.start = ToNumbers(j.at("start"));
+  p.start_from = j.at("start_from").get<std::string>();
+  if (p.state == PointState::kFinished) {
+    p.status = j.at("status").get<std::string>();
+    p.message = j.at("message").get<std::string>();
+    p.controls = ToNumbers(j.at("controls"));
+    p.loads = ToNumbers(j.at("loads"));
+    p.iterations = j.at("iterations").get<int>();
+    p.evaluations = j.at("evaluations").get<int>();
+    p.cache_hits = j.at("cache_hits").get<int>();
+    p.wall_seconds = j.at("wall_seconds").get<double>();
+  }
+  return p;
+}
+
+std::string Describe(const SweepSpec& s, const std::string& what) {
+  if (what == "set") {
+    std::string out;
+    for (const auto& [k, v] : s.set) absl::StrAppend(&out, out.empty() ? "" : " ", k, "=", v);
+    return out.empty() ? "(none)" : out;
+  }
+  std::string out;
+  for (const SweepAxis& a : s.axes) {
+    absl::StrAppend(&out, out.empty() ? "" : " ", a.key, "=");
+    for (size_t i = 0; i < a.values.size(); ++i) absl::StrAppend(&out, i ? "," : "", a.values[i]);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string Fnv1aHex(const std::string& bytes) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return absl::StrFormat("%016x", h);
+}
+
+std::string SpecDifference(const SweepSpec& a, const SweepSpec& b) {
+  if (a.case_path != b.case_path)
+    return absl::StrCat("case ", a.case_path, " against ", b.case_path);
+  if (a.case_digest != b.case_digest)
+    return absl::StrCat("the case file ", a.case_path, " was edited");
+  if (a.set != b.set)
+    return absl::StrCat("--set ", Describe(a, "set"), " against ", Describe(b, "set"));
+  bool axes_equal = a.axes.size() == b.axes.size();
+  for (size_t i = 0; axes_equal && i < a.axes.size(); ++i) {
+    axes_equal = a.axes[i].key == b.axes[i].key && a.axes[i].values == b.axes[i].values;
+  }
+  if (!axes_equal)
+    return absl::StrCat("--vary ", Describe(a, "vary"), " against ", Describe(b, "vary"));
+  if (a.zip != b.zip)
+    return absl::StrCat(a.zip ? "--zip" : "a grid", " against ", b.zip ? "--zip" : "a grid");
+  if (a.continuation != b.continuation) {
+    return absl::StrCat(a.continuation ? "continuation" : "--no-continuation", " against ",
+                        b.continuation ? "continuation" : "--no-continuation");
+  }
+  if (a.predictor != b.predictor) {
+    return absl::StrCat("--predictor ", a.predictor, " against ", b.predictor);
+  }
+  return "";
+}
+
+absl::StatusOr<std::optional<SweepState>> LoadSweepState(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    if (errno == ENOENT) return std::optional<SweepState>();
+    return absl::NotFoundError(absl::StrCat(path, ": cannot read: ", std::strerror(errno)));
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  try {
+    const Json j = Json::parse(text.str());
+    if (!j.is_object() || j.value("format", "") != kFormat) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(path, ": not a sweep state file (no \"format\": \"", kFormat, "\")"));
+    }
+    SweepState s;
+    s.spec = SpecFromJson(j.at("sweep"));
+    for (const Json& p : j.at("points")) s.points.push_back(PointFromJson(p));
+    return std::optional<SweepState>(std::move(s));
+  } catch (const std::exception& e) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": corrupt sweep state file: ", e.what()));
+  }
+}
+
+absl::Status SaveSweepState(const std::string& path, const SweepState& state) {
+  Json j;
+  j["format"] = kFormat;
+  j["sweep"] = SpecToJson(state.spec);
+  Json points = Json::array();
+  for (size_t i = 0; i < state.points.size(); ++i) {
+    Json p = PointToJson(state.points[i]);
+    p["index"] = i;
+    points.push_back(std::move(p));
+  }
+  j["points"] = points;
+  const std::string text = j.dump(1) + "\n";
+  const std::string tmp = path + ".tmp";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0)
+    return absl::UnavailableError(absl::StrCat(tmp, ": cannot write: ", std::strerror(errno)));
+  size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int err = errno;
+      ::close(fd);
+      return absl::UnavailableError(absl::StrCat(tmp, ": cannot write: ", std::strerror(err)));
+    }
+    done += static_cast<size_t>(n);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+    return absl::UnavailableError(absl::StrCat(tmp, ": cannot write: ", std::strerror(errno)));
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    return absl::UnavailableError(absl::StrCat(path, ": cannot replace: ", std::strerror(errno)));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace rotortrim::client

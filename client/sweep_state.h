@@ -1,0 +1,70 @@
+// The state file of a `trimctl sweep` campaign (JSON): what the sweep is, and
+// per point its job, its starting controls and its result, so that a sweep
+// run again with the same state file carries on where it stopped. Written
+// atomically (temporary file, fsync, rename) after every change.
+// Format: docs/sweeps.md.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "client/sweep_plan.h"
+
+namespace rotortrim::client {
+
+// What identifies a sweep: a state file only continues the same sweep.
+struct SweepSpec {
+  std::string case_path;                                 // absolute
+  std::string case_digest;                               // FNV-1a 64 of the case file's bytes, hex
+  std::vector<std::pair<std::string, std::string>> set;  // --set KEY=VALUE, in order
+  std::vector<SweepAxis> axes;
+  bool zip = false;
+  bool continuation = true;
+  std::string predictor = "secant";  // "secant" | "previous"
+};
+
+// Empty when `a` and `b` are the same sweep, else what differs.
+std::string SpecDifference(const SweepSpec& a, const SweepSpec& b);
+
+std::string Fnv1aHex(const std::string& bytes);
+
+enum class PointState {
+  kPending,    // not submitted
+  kSubmitted,  // a job exists (job_id); its result is not recorded yet
+  kFinished,   // the job ended; status and result recorded
+};
+
+struct PointRecord {
+  PointState state = PointState::kPending;
+  std::string job_id;
+  // Starting values (deg) given to free controls, fixed when the point is
+  // first submitted; empty: the case's `init` values.
+  std::map<std::string, double> start;
+  std::string start_from;  // e.g. "secant of points 1, 2"; empty: the case
+  // The result, once finished.
+  std::string status;  // "converged", "failed", "cancelled"
+  std::string message;
+  std::map<std::string, double> controls;  // free controls, deg
+  std::map<std::string, double> loads;     // CFX ... CMZ
+  int iterations = 0;                      // Newton iterations, all layers
+  int evaluations = 0;
+  int cache_hits = 0;
+  double wall_seconds = 0;  // job created -> finished, on trimd
+};
+
+struct SweepState {
+  SweepSpec spec;
+  std::vector<PointRecord> points;  // one per plan point, same order
+};
+
+// nullopt when the file does not exist; InvalidArgument naming the file when
+// it is not a sweep state file.
+absl::StatusOr<std::optional<SweepState>> LoadSweepState(const std::string& path);
+absl::Status SaveSweepState(const std::string& path, const SweepState& state);
+
+}  // namespace rotortrim::client

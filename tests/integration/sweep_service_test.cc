@@ -1,0 +1,157 @@
+// `trimctl sweep --local` end to end: a real trimd with mpirun workers, a
+// real SQLite store and the sweep's state file, through a finished sweep, a
+// rerun served from the state, a resume after a simulated crash, and an
+// interrupt (SIGINT) in the middle of a sweep.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <stdlib.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "tests/integration/process.h"
+#include "tests/integration/small_case.h"
+
+namespace rotortrim::testing {
+namespace {
+
+const std::string kTrimctl = TRIMCTL_PATH;
+
+class SweepServiceTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char tmpl[] = "/tmp/rotortrim-sweep-it-XXXXXX";
+    ASSERT_NE(mkdtemp(tmpl), nullptr);
+    dir_ = tmpl;
+    case_path_ = dir_ + "/forward.yaml";
+    std::ofstream(case_path_) << kForwardCase;
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  std::vector<std::string> Sweep(const std::vector<std::string>& extra) const {
+    std::vector<std::string> args = {kTrimctl,    "sweep", case_path_, "--local",
+                                     "--workers", "2",     "--store",  dir_ + "/store.sqlite"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return args;
+  }
+  nlohmann::json State() const {
+    std::ifstream in(dir_ + "/state.json");
+    return nlohmann::json::parse(in);
+  }
+  void WriteState(const nlohmann::json& j) const {
+    std::ofstream(dir_ + "/state.json") << j.dump(1);
+  }
+
+  std::string dir_, case_path_;
+};
+
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  return lines;
+}
+
+TEST_F(SweepServiceTest, RunsRerunsFromItsStateAndResumesAfterACrash) {
+  const std::vector<std::string> sweep = {"--vary",   "flight.advance_ratio=0.1:0.3:0.1",
+                                          "--state",  dir_ + "/state.json",
+                                          "--format", "csv",
+                                          "--quiet"};
+  RunResult r = RunCommand(Sweep(sweep));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::vector<std::string> lines = Lines(r.output);
+  ASSERT_EQ(lines.size(), 4u) << r.output;
+  EXPECT_EQ(lines[0].rfind("point,flight.advance_ratio,status,iterations,evaluations,reused,", 0),
+            0u);
+  for (int i = 1; i <= 3; ++i) EXPECT_NE(lines[i].find(",converged,"), std::string::npos);
+  const nlohmann::json first = State();
+  ASSERT_EQ(first["points"].size(), 3u);
+  EXPECT_EQ(first["points"][0]["start_from"], "");  // the case's init values
+  EXPECT_EQ(first["points"][1]["start_from"], "point 0");
+  EXPECT_EQ(first["points"][2]["start_from"], "secant of points 0, 1");
+  // Continuation: the second point starts at the first one's answer.
+  EXPECT_DOUBLE_EQ(first["points"][1]["start"]["main.theta0"].get<double>(),
+                   first["points"][0]["controls"]["main.theta0"].get<double>());
+
+  // Every point finished: the rerun prints the results without any trimd.
+  std::vector<std::string> again = Sweep(sweep);
+  again.insert(again.end(), {"--trimd", "/nonexistent/trimd"});
+  RunResult r2 = RunCommand(again);
+  EXPECT_EQ(r2.exit_code, 0);
+  EXPECT_EQ(r2.output, r.output);
+
+  // A crash while point 1 was being followed and before point 2 was
+  // submitted: point 1's job is followed again, point 2 is submitted again
+  // with the start it had, and the store serves all its evaluations.
+  nlohmann::json crashed = first;
+  for (const char* k : {"status", "message", "controls", "loads", "iterations", "evaluations",
+                        "cache_hits", "wall_seconds"}) {
+    crashed["points"][1].erase(k);
+    crashed["points"][2].erase(k);
+  }
+  crashed["points"][1]["state"] = "submitted";
+  crashed["points"][2]["state"] = "pending";
+  crashed["points"][2]["job_id"] = "";
+  WriteState(crashed);
+  RunResult r3 = RunCommand(Sweep(sweep));
+  ASSERT_EQ(r3.exit_code, 0) << r3.output;
+  const nlohmann::json resumed = State();
+  EXPECT_EQ(resumed["points"][1]["job_id"], first["points"][1]["job_id"]);
+  EXPECT_EQ(resumed["points"][1]["status"], "converged");
+  EXPECT_NE(resumed["points"][2]["job_id"], first["points"][2]["job_id"]);
+  EXPECT_EQ(resumed["points"][2]["cache_hits"], resumed["points"][2]["evaluations"]);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(resumed["points"][i]["controls"], first["points"][i]["controls"]) << i;
+  }
+
+  // The state file belongs to this sweep only.
+  RunResult other = RunCommand(Sweep({"--vary", "flight.advance_ratio=0.1,0.2", "--state",
+                                      dir_ + "/state.json", "--trimd", "/nonexistent/trimd"}),
+                               /*capture_stderr=*/true);
+  EXPECT_EQ(other.exit_code, 2);
+  EXPECT_NE(other.output.find("holds another sweep (--vary flight.advance_ratio=0.1,0.2,0.3 "
+                              "against flight.advance_ratio=0.1,0.2)"),
+            std::string::npos)
+      << other.output;
+}
+
+TEST_F(SweepServiceTest, InterruptStopsTheLocalTrimdAndARerunFinishesTheSweep) {
+  const std::vector<std::string> sweep = {"--vary",
+                                          "targets.CFY=0.004:0.0079:0.0001",
+                                          "--no-continuation",
+                                          "--parallel",
+                                          "1",
+                                          "--state",
+                                          dir_ + "/state.json",
+                                          "--format",
+                                          "csv"};
+  {
+    Process p(Sweep(sweep), /*capture_stderr=*/true);
+    bool ok = false;
+    p.ReadUntil("[1/40] targets.CFY=0.004: converged", &ok);
+    ASSERT_TRUE(ok) << p.ReadAll();
+    p.Signal(SIGINT);
+    EXPECT_EQ(p.Wait(), 128 + SIGINT);
+    // End of output means every process holding the pipe (trimd, mpirun,
+    // the workers) has exited.
+    EXPECT_NE(p.ReadAll().find("trimd: stopped"), std::string::npos);
+  }
+  const nlohmann::json stopped = State();
+  EXPECT_EQ(stopped["points"][0]["state"], "finished");
+  EXPECT_EQ(stopped["points"][39]["state"], "pending");
+
+  std::vector<std::string> rerun = Sweep(sweep);
+  rerun.push_back("--quiet");
+  RunResult r = RunCommand(rerun);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::vector<std::string> lines = Lines(r.output);
+  ASSERT_EQ(lines.size(), 41u);
+  for (size_t i = 1; i < lines.size(); ++i) {
+    EXPECT_NE(lines[i].find(",converged,"), std::string::npos) << lines[i];
+  }
+}
+
+}  // namespace
+}  // namespace rotortrim::testing
