@@ -739,6 +739,44 @@ absl::StatusOr<ValidatedRequest> ValidateRequest(const v1::TrimRequest& request)
                  absl::StrCat("must be > 0 (got ", l.step_limit_deg(), ")"));
     }
     if (l.step_limit_deg() > 0) ls.step_limit_rad = l.step_limit_deg() * kDeg;
+    const size_t n_targets = out.trim.targets.size();
+    const size_t n_free = static_cast<size_t>(free);
+    if (l.start_shift_deg_size() > 0) {
+      if (i == 0) {
+        return Bad(
+            field + ".start_shift_deg",
+            "the first layer starts from the controls' init values (this is the first layer)");
+      }
+      if (static_cast<size_t>(l.start_shift_deg_size()) != n_free) {
+        return Bad(field + ".start_shift_deg",
+                   absl::StrCat(l.start_shift_deg_size(), " entries, expected ", n_free,
+                                " (one per free control)"));
+      }
+      for (int k = 0; k < l.start_shift_deg_size(); ++k) {
+        if (!std::isfinite(l.start_shift_deg(k))) {
+          return Bad(absl::StrCat(field, ".start_shift_deg[", k, "]"), "must be finite");
+        }
+        ls.start_shift_rad.push_back(l.start_shift_deg(k) * kDeg);
+      }
+    }
+    if (l.initial_jacobian_per_deg_size() > 0) {
+      if (ls.jacobian == trim::LayerJacobian::kFiniteDifference) {
+        return Bad(field + ".initial_jacobian_per_deg",
+                   "only with jacobian broyden or lower-layer (not fd)");
+      }
+      if (static_cast<size_t>(l.initial_jacobian_per_deg_size()) != n_targets * n_free) {
+        return Bad(field + ".initial_jacobian_per_deg",
+                   absl::StrCat(l.initial_jacobian_per_deg_size(), " entries, expected ",
+                                n_targets * n_free, " (", n_targets, " targets x ", n_free,
+                                " free controls, row-major)"));
+      }
+      for (int k = 0; k < l.initial_jacobian_per_deg_size(); ++k) {
+        if (!std::isfinite(l.initial_jacobian_per_deg(k))) {
+          return Bad(absl::StrCat(field, ".initial_jacobian_per_deg[", k, "]"), "must be finite");
+        }
+        ls.initial_jacobian.push_back(l.initial_jacobian_per_deg(k) / kDeg);
+      }
+    }
     out.trim.layers.push_back(ls);
   }
   return out;

@@ -593,6 +593,16 @@ void JobManager::Run(std::shared_ptr<JobState> state) {
     ls.set_jacobian(trim::kLayerJacobianNames[static_cast<int>(lo.jacobian)]);
     ls.set_jacobian_evaluations(lo.newton.jacobian_evaluations);
     ls.set_termination(trim::TerminationName(lo.newton.termination));
+    // Where the layer ended and its last Jacobian, for warm starts of
+    // neighbouring trims (trimctl sweep).
+    for (Eigen::Index k = 0; k < lo.newton.x.size(); ++k) {
+      ls.add_controls_deg(lo.newton.x[k] * kRadToDeg);
+    }
+    for (Eigen::Index r = 0; r < lo.newton.jacobian.rows(); ++r) {
+      for (Eigen::Index c = 0; c < lo.newton.jacobian.cols(); ++c) {
+        ls.add_jacobian_per_deg(lo.newton.jacobian(r, c) / kRadToDeg);
+      }
+    }
     std::lock_guard lock(s.mu);
     *s.job.add_layers() = ls;
     (void)store_->PutJob(s.job);

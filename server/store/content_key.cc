@@ -101,6 +101,8 @@ std::string ContentKey(const v1::Case& c, const v1::Layer& layer,
   model.clear_jacobian();
   model.clear_jacobian_no_refresh();
   model.clear_tolerance();
+  model.clear_start_shift_deg();
+  model.clear_initial_jacobian_per_deg();
   std::map<std::string, int64_t> canonical;  // sorted by name
   for (const auto& v : controls) {
     canonical[v.name()] = static_cast<int64_t>(std::llround(v.value_deg() * 1e9));

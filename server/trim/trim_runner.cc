@@ -93,6 +93,42 @@ absl::Status ValidateTrimSpec(const TrimSpec& spec) {
       return absl::InvalidArgumentError(
           absl::StrCat(field, ".jacobian: lower-layer needs a previous layer (this is the first)"));
     }
+    const size_t n_free = FreeControls(spec).size();
+    if (!ls.start_shift_rad.empty()) {
+      if (l == 0) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            field, ".start_shift: the first layer starts from the controls' initial values"));
+      }
+      if (ls.start_shift_rad.size() != n_free) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(field, ".start_shift: ", ls.start_shift_rad.size(), " entries, expected ",
+                         n_free, " (one per free control)"));
+      }
+      for (size_t k = 0; k < n_free; ++k) {
+        if (!std::isfinite(ls.start_shift_rad[k])) {
+          return absl::InvalidArgumentError(
+              absl::StrCat(field, ".start_shift[", k, "] must be finite"));
+        }
+      }
+    }
+    if (!ls.initial_jacobian.empty()) {
+      if (ls.jacobian == LayerJacobian::kFiniteDifference) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            field, ".initial_jacobian: only with the broyden or lower-layer policy (not fd)"));
+      }
+      if (ls.initial_jacobian.size() != n_free * spec.targets.size()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(field, ".initial_jacobian: ", ls.initial_jacobian.size(),
+                         " entries, expected ", spec.targets.size() * n_free, " (",
+                         spec.targets.size(), " targets x ", n_free, " free controls)"));
+      }
+      for (size_t k = 0; k < ls.initial_jacobian.size(); ++k) {
+        if (!std::isfinite(ls.initial_jacobian[k])) {
+          return absl::InvalidArgumentError(
+              absl::StrCat(field, ".initial_jacobian[", k, "] must be finite"));
+        }
+      }
+    }
     if (!ls.tolerances.empty()) {
       if (ls.tolerances.size() != spec.targets.size()) {
         return absl::InvalidArgumentError(absl::StrCat(field, ".tolerances: ", ls.tolerances.size(),
@@ -145,7 +181,9 @@ absl::StatusOr<TrimSummary> RunTrim(const TrimSpec& spec, const LayerEvaluator& 
   for (int layer = 0; layer < static_cast<int>(spec.layers.size()); ++layer) {
     const LayerSpec& ls = spec.layers[layer];
     problem.x0.resize(free.size());
-    for (size_t k = 0; k < free.size(); ++k) problem.x0[k] = current[free[k]];
+    for (size_t k = 0; k < free.size(); ++k) {
+      problem.x0[k] = current[free[k]] + (ls.start_shift_rad.empty() ? 0.0 : ls.start_shift_rad[k]);
+    }
     for (size_t i = 0; i < spec.targets.size(); ++i) {
       problem.tolerances[i] = ls.tolerances.empty() ? spec.targets[i].tolerance : ls.tolerances[i];
     }
@@ -173,6 +211,12 @@ absl::StatusOr<TrimSummary> RunTrim(const TrimSpec& spec, const LayerEvaluator& 
           options.jacobian = JacobianPolicy::kBroyden;
         }
         break;
+    }
+    if (!ls.initial_jacobian.empty()) {
+      options.jacobian = JacobianPolicy::kInitial;
+      options.initial_jacobian =
+          Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+              ls.initial_jacobian.data(), problem.targets.size(), problem.x0.size());
     }
 
     // Full loads of the latest base point, so the iteration callback can

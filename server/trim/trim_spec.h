@@ -68,6 +68,15 @@ struct LayerSpec {
   // This layer's absolute tolerance per target (target order); empty: the
   // targets' own TargetDef::tolerance.
   std::vector<double> tolerances;
+  // Warm start (e.g. from the previous point of a sweep). Added to the
+  // previous layer's answer to give this layer's start: one per free control
+  // (FreeControls order), rad; empty: start at the previous layer's answer.
+  // Not allowed on the first layer.
+  std::vector<double> start_shift_rad;
+  // broyden / lower-layer: the first Jacobian (row-major, targets x free
+  // controls, coefficient per rad), instead of forward differences or the
+  // previous layer's; empty: none.
+  std::vector<double> initial_jacobian;
 };
 
 struct TrimSpec {

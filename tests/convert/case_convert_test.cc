@@ -441,6 +441,50 @@ TEST(ValidateRequest, RejectsBadLayerSettingsNamingTheField) {
   }
 }
 
+TEST(ValidateRequest, WarmStartFieldsConvertToRadiansAndAreChecked) {
+  v1::TrimRequest req = Coaxial();  // 6 free controls, 6 targets
+  v1::Layer* l2 = req.add_layers();
+  l2->set_model("analytic");
+  l2->set_jacobian("broyden");
+  for (int k = 0; k < 6; ++k) l2->add_start_shift_deg(k == 1 ? 0.5 : 0.0);
+  for (int k = 0; k < 36; ++k) l2->add_initial_jacobian_per_deg(k == 0 ? 2e-3 : 0.0);
+  absl::StatusOr<ValidatedRequest> v = ValidateRequest(req);
+  ASSERT_TRUE(v.ok()) << v.status();
+  const trim::LayerSpec& ls = v->trim.layers[1];
+  ASSERT_EQ(ls.start_shift_rad.size(), 6u);
+  EXPECT_DOUBLE_EQ(ls.start_shift_rad[1], 0.5 * kDeg);
+  ASSERT_EQ(ls.initial_jacobian.size(), 36u);
+  EXPECT_DOUBLE_EQ(ls.initial_jacobian[0], 2e-3 / kDeg);  // per rad
+
+  struct Case {
+    std::function<void(v1::TrimRequest*)> edit;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {[](v1::TrimRequest* r) { r->mutable_layers(0)->add_start_shift_deg(1); },
+       "layers[0].start_shift_deg: the first layer starts from the controls' init values (this "
+       "is the first layer)"},
+      {[](v1::TrimRequest* r) { r->mutable_layers(1)->add_start_shift_deg(1); },
+       "layers[1].start_shift_deg: 7 entries, expected 6 (one per free control)"},
+      {[](v1::TrimRequest* r) { r->mutable_layers(1)->set_start_shift_deg(2, NAN); },
+       "layers[1].start_shift_deg[2]: must be finite"},
+      {[](v1::TrimRequest* r) { r->mutable_layers(1)->set_jacobian("fd"); },
+       "layers[1].initial_jacobian_per_deg: only with jacobian broyden or lower-layer (not fd)"},
+      {[](v1::TrimRequest* r) { r->mutable_layers(1)->add_initial_jacobian_per_deg(0); },
+       "layers[1].initial_jacobian_per_deg: 37 entries, expected 36 (6 targets x 6 free "
+       "controls, row-major)"},
+      {[](v1::TrimRequest* r) { r->mutable_layers(1)->set_initial_jacobian_per_deg(5, INFINITY); },
+       "layers[1].initial_jacobian_per_deg[5]: must be finite"},
+  };
+  for (const Case& c : cases) {
+    v1::TrimRequest bad = req;
+    c.edit(&bad);
+    absl::StatusOr<ValidatedRequest> b = ValidateRequest(bad);
+    ASSERT_FALSE(b.ok()) << c.message;
+    EXPECT_EQ(b.status().message(), c.message);
+  }
+}
+
 TEST(UnsteadyOptionsFromProto, ZeroMeansTheDocumentedDefault) {
   v1::Layer l;
   l.set_model("unsteady");

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -431,6 +432,76 @@ TEST(RunTrim, BroydenLayerMeasuresItsJacobianOnce) {
   const NewtonSummary& l2 = s->layers[1].newton;
   EXPECT_EQ(l2.jacobian_evaluations, 3);
   EXPECT_EQ(l2.history[0].jacobian_source, JacobianSource::kFiniteDifference);
+}
+
+TEST(RunTrim, AWarmStartShiftsTheLayerStartAndGivesItsFirstJacobian) {
+  // A cold two-layer trim, then the same warmed with the cold one's layer
+  // shift and last layer-2 Jacobian: layer 2 starts at its answer and
+  // measures nothing.
+  TrimSpec spec = ThreeControlSpec();
+  spec.layers[1].jacobian = LayerJacobian::kBroyden;
+  Model cold;
+  cold.gains = {1.0, 1.2};
+  absl::StatusOr<TrimSummary> c = RunTrim(spec, cold.Evaluator());
+  ASSERT_TRUE(c.ok() && c->converged);
+  const Eigen::VectorXd shift = c->layers[1].newton.x - c->layers[0].newton.x;
+  const Eigen::MatrixXd& j2 = c->layers[1].newton.jacobian;
+  spec.layers[1].start_shift_rad.assign(shift.data(), shift.data() + shift.size());
+  for (int r = 0; r < j2.rows(); ++r) {
+    for (int k = 0; k < j2.cols(); ++k) spec.layers[1].initial_jacobian.push_back(j2(r, k));
+  }
+  Model warm;
+  warm.gains = {1.0, 1.2};
+  absl::StatusOr<TrimSummary> w = RunTrim(spec, warm.Evaluator());
+  ASSERT_TRUE(w.ok()) << w.status();
+  ASSERT_TRUE(w->converged) << w->message;
+  const NewtonSummary& l2 = w->layers[1].newton;
+  // The first layer-2 point is layer 1's answer plus the shift.
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(l2.history[0].x[k], w->layers[0].newton.x[k] + shift[k], 1e-15);
+  }
+  EXPECT_EQ(l2.jacobian_evaluations, 0);
+  EXPECT_EQ(l2.history[0].jacobian_source, JacobianSource::kNone);  // converged at its start
+  EXPECT_EQ(l2.evaluations, 1);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(w->controls_rad[k], c->controls_rad[k], 1e-6);
+}
+
+TEST(ValidateTrimSpec, WarmStartFieldsAreChecked) {
+  struct Case {
+    std::function<void(TrimSpec&)> edit;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {[](TrimSpec& s) {
+         s.layers[0].start_shift_rad = {0, 0, 0};
+       },
+       "layers[0].start_shift: the first layer starts from the controls' initial values"},
+      {[](TrimSpec& s) {
+         s.layers[1].start_shift_rad = {0, 0};
+       },
+       "layers[1].start_shift: 2 entries, expected 3 (one per free control)"},
+      {[](TrimSpec& s) {
+         s.layers[1].start_shift_rad = {0, NAN, 0};
+       },
+       "layers[1].start_shift[1] must be finite"},
+      {[](TrimSpec& s) { s.layers[1].initial_jacobian.assign(9, 1.0); },
+       "layers[1].initial_jacobian: only with the broyden or lower-layer policy (not fd)"},
+      {[](TrimSpec& s) {
+         s.layers[1].jacobian = LayerJacobian::kBroyden;
+         s.layers[1].initial_jacobian.assign(6, 1.0);
+       },
+       "layers[1].initial_jacobian: 6 entries, expected 9 (3 targets x 3 free controls)"},
+      {[](TrimSpec& s) {
+         s.layers[1].jacobian = LayerJacobian::kLowerLayer;
+         s.layers[1].initial_jacobian.assign(9, INFINITY);
+       },
+       "layers[1].initial_jacobian[0] must be finite"},
+  };
+  for (const Case& c : cases) {
+    TrimSpec s = ThreeControlSpec();
+    c.edit(s);
+    EXPECT_EQ(ValidateTrimSpec(s).message(), c.message);
+  }
 }
 
 TEST(RunTrim, EachLayerUsesItsOwnTolerances) {
