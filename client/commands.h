@@ -44,8 +44,9 @@ struct SweepCommand {
   bool zip = false;
   bool continuation = true;
   std::string predictor = "secant";
-  std::string state;  // state file; empty: none (nothing to resume from)
-  int parallel = 4;   // chains followed at once
+  bool warm_layers = true;  // continuation also warms the layers after the first
+  std::string state;        // state file; empty: none (nothing to resume from)
+  int parallel = 4;         // chains followed at once
   std::string format = "table";
   bool quiet = false;
   bool no_reuse = false;

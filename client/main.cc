@@ -94,6 +94,10 @@ int main(int argc, char** argv) {
                   "every point starts from the case's init values");
   sweep->add_option("--predictor", sw.predictor, "secant | previous: start of the next point")
       ->capture_default_str();
+  bool cold_layers = false;
+  sweep->add_flag("--cold-layers", cold_layers,
+                  "layers after the first start from the layer below, with their own Jacobian, "
+                  "not from the previous point's");
   sweep->add_option("--state", sw.state, "state file: run again to carry on where it stopped");
   sweep->add_option("--parallel", sw.parallel, "chains followed at once")
       ->check(CLI::PositiveNumber)
@@ -128,6 +132,7 @@ int main(int argc, char** argv) {
   if (*solve) return CmdSolve(so);
   if (*sweep) {
     sw.continuation = !no_continuation;
+    sw.warm_layers = !cold_layers;
     return CmdSweep(g, sw);
   }
   return kBadInput;

@@ -86,12 +86,40 @@ void ChooseStart(Run& run, int i, PointRecord* rec) {
       PredictStart(samples, point.param, predictor, kMaxControlDeg);
   for (const std::string& name : run.pinned_init[i]) start.erase(name);
   rec->start = start;
+  rec->layer_starts.clear();
+  if (run.options->warm_layers && !used.empty()) {
+    // Each layer after the first starts where the last converged point's
+    // moved from the layer below, and broyden / lower-layer layers take its
+    // last Jacobian.
+    const PointRecord& q = run.state.points[used.back()];
+    const v1::TrimRequest& req = run.requests[i];
+    if (q.layers.size() == static_cast<size_t>(req.layers_size())) {
+      rec->layer_starts.resize(q.layers.size());
+      for (size_t k = 0; k < q.layers.size(); ++k) {
+        const std::string& policy = req.layers(static_cast<int>(k)).jacobian();
+        const size_t n_free = q.layers[k].controls_deg.size();
+        if ((policy == "broyden" || policy == "lower-layer") &&
+            q.layers[k].jacobian_per_deg.size() == n_free * req.targets_size()) {
+          rec->layer_starts[k].jacobian_per_deg = q.layers[k].jacobian_per_deg;
+        }
+        if (k > 0 && q.layers[k - 1].controls_deg.size() == n_free) {
+          for (size_t c = 0; c < n_free; ++c) {
+            rec->layer_starts[k].shift_deg.push_back(q.layers[k].controls_deg[c] -
+                                                     q.layers[k - 1].controls_deg[c]);
+          }
+        }
+      }
+    }
+  }
   if (start.empty()) {
     rec->start_from.clear();
   } else if (predictor == Predictor::kSecant && samples.size() >= 2) {
     rec->start_from = absl::StrCat("secant of points ", used[used.size() - 2], ", ", used.back());
   } else {
     rec->start_from = absl::StrCat("point ", used.back());
+  }
+  if (!rec->layer_starts.empty()) {
+    absl::StrAppend(&rec->start_from, "; later layers from point ", used.back());
   }
 }
 
@@ -111,6 +139,12 @@ void RecordResult(const v1::Job& job, PointRecord* rec) {
   for (const auto& l : job.layers()) rec->iterations += l.iterations();
   rec->evaluations = job.evaluations();
   rec->cache_hits = job.cache_hits();
+  rec->layers.clear();
+  for (const auto& l : job.layers()) {
+    rec->layers.push_back(LayerResult{{l.controls_deg().begin(), l.controls_deg().end()},
+                                      {l.jacobian_per_deg().begin(), l.jacobian_per_deg().end()}});
+  }
+  rec->last_layer_evaluations = job.layers_size() > 0 ? job.layers().rbegin()->evaluations() : 0;
   rec->wall_seconds =
       job.finished_unix_us() > job.created_unix_us()
           ? static_cast<double>(job.finished_unix_us() - job.created_unix_us()) * 1e-6
@@ -149,12 +183,20 @@ void RunPoint(Run& run, int i) {
       std::lock_guard<std::mutex> lock(run.mu);
       // The start is chosen once; a resubmission reuses it, so that its
       // evaluations are the stored ones.
-      if (rec.start.empty() && rec.start_from.empty()) ChooseStart(run, i, &rec);
+      if (rec.start.empty() && rec.start_from.empty() && rec.layer_starts.empty()) {
+        ChooseStart(run, i, &rec);
+      }
     }
     for (auto& c : *req.mutable_controls()) {
       if (const auto it = rec.start.find(c.name()); it != rec.start.end() && !c.frozen()) {
         c.set_init_deg(it->second);
       }
+    }
+    for (size_t k = 0; k < rec.layer_starts.size() && k < static_cast<size_t>(req.layers_size());
+         ++k) {
+      v1::Layer* layer = req.mutable_layers(static_cast<int>(k));
+      for (double v : rec.layer_starts[k].shift_deg) layer->add_start_shift_deg(v);
+      for (double v : rec.layer_starts[k].jacobian_per_deg) layer->add_initial_jacobian_per_deg(v);
     }
     grpc::ClientContext ctx;
     SetDeadline(ctx);
@@ -314,6 +356,7 @@ int CmdSweep(const GlobalOptions& g, const SweepCommand& o) {
   spec.zip = o.zip;
   spec.continuation = o.continuation;
   spec.predictor = o.predictor;
+  spec.warm_layers = o.warm_layers;
   run.state.spec = spec;
   run.state.points.resize(plan->points.size());
   if (!o.state.empty()) {

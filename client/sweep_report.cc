@@ -50,6 +50,7 @@ std::vector<std::vector<std::string>> Rows(const SweepPlan& plan, const SweepSta
   for (const std::string& c : controls) header->push_back(c + "_deg");
   if (precise) {
     for (const char* l : kLoadNames) header->push_back(l);
+    header->push_back("last_layer_evaluations");
     header->push_back("job");
     header->push_back("message");
   } else {
@@ -79,6 +80,7 @@ std::vector<std::vector<std::string>> Rows(const SweepPlan& plan, const SweepSta
         const auto it = p.loads.find(l);
         r.push_back(it == p.loads.end() ? "" : absl::StrFormat("%.10g", it->second));
       }
+      r.push_back(done ? absl::StrCat(p.last_layer_evaluations) : "");
       r.push_back(p.job_id);
       r.push_back(p.message);
     } else {
@@ -136,6 +138,7 @@ nlohmann::ordered_json SweepToJson(const SweepPlan& plan, const SweepState& stat
       j["message"] = p.message;
       j["iterations"] = p.iterations;
       j["evaluations"] = p.evaluations;
+      j["last_layer_evaluations"] = p.last_layer_evaluations;
       j["cache_hits"] = p.cache_hits;
       j["wall_seconds"] = p.wall_seconds;
       nlohmann::ordered_json controls = nlohmann::ordered_json::object();

@@ -56,6 +56,7 @@ Json SpecToJson(const SweepSpec& s) {
   j["zip"] = s.zip;
   j["continuation"] = s.continuation;
   j["predictor"] = s.predictor;
+  j["warm_layers"] = s.warm_layers;
   return j;
 }
 
@@ -72,6 +73,7 @@ SweepSpec SpecFromJson(const Json& j) {
   s.zip = j.at("zip").get<bool>();
   s.continuation = j.at("continuation").get<bool>();
   s.predictor = j.at("predictor").get<std::string>();
+  s.warm_layers = j.at("warm_layers").get<bool>();
   return s;
 }
 
@@ -81,6 +83,11 @@ Json PointToJson(const PointRecord& p) {
   j["job_id"] = p.job_id;
   j["start"] = Numbers(p.start);
   j["start_from"] = p.start_from;
+  Json starts = Json::array();
+  for (const LayerStart& l : p.layer_starts) {
+    starts.push_back(Json{{"shift_deg", l.shift_deg}, {"jacobian_per_deg", l.jacobian_per_deg}});
+  }
+  j["layer_starts"] = starts;
   if (p.state == PointState::kFinished) {
     j["status"] = p.status;
     j["message"] = p.message;
@@ -90,6 +97,13 @@ Json PointToJson(const PointRecord& p) {
     j["evaluations"] = p.evaluations;
     j["cache_hits"] = p.cache_hits;
     j["wall_seconds"] = p.wall_seconds;
+    j["last_layer_evaluations"] = p.last_layer_evaluations;
+    Json layers = Json::array();
+    for (const LayerResult& l : p.layers) {
+      layers.push_back(
+          Json{{"controls_deg", l.controls_deg}, {"jacobian_per_deg", l.jacobian_per_deg}});
+    }
+    j["layers"] = layers;
   }
   return j;
 }
@@ -109,6 +123,10 @@ PointRecord PointFromJson(const Json& j) {
   p.job_id = j.at("job_id").get<std::string>();
   p.start = ToNumbers(j.at("start"));
   p.start_from = j.at("start_from").get<std::string>();
+  for (const Json& l : j.at("layer_starts")) {
+    p.layer_starts.push_back(LayerStart{l.at("shift_deg").get<std::vector<double>>(),
+                                        l.at("jacobian_per_deg").get<std::vector<double>>()});
+  }
   if (p.state == PointState::kFinished) {
     p.status = j.at("status").get<std::string>();
     p.message = j.at("message").get<std::string>();
@@ -118,6 +136,11 @@ PointRecord PointFromJson(const Json& j) {
     p.evaluations = j.at("evaluations").get<int>();
     p.cache_hits = j.at("cache_hits").get<int>();
     p.wall_seconds = j.at("wall_seconds").get<double>();
+    p.last_layer_evaluations = j.at("last_layer_evaluations").get<int>();
+    for (const Json& l : j.at("layers")) {
+      p.layers.push_back(LayerResult{l.at("controls_deg").get<std::vector<double>>(),
+                                     l.at("jacobian_per_deg").get<std::vector<double>>()});
+    }
   }
   return p;
 }
@@ -168,6 +191,10 @@ std::string SpecDifference(const SweepSpec& a, const SweepSpec& b) {
   }
   if (a.predictor != b.predictor) {
     return absl::StrCat("--predictor ", a.predictor, " against ", b.predictor);
+  }
+  if (a.warm_layers != b.warm_layers) {
+    return absl::StrCat(a.warm_layers ? "warm layers" : "--cold-layers", " against ",
+                        b.warm_layers ? "warm layers" : "--cold-layers");
   }
   return "";
 }

@@ -26,6 +26,7 @@ struct SweepSpec {
   bool zip = false;
   bool continuation = true;
   std::string predictor = "secant";  // "secant" | "previous"
+  bool warm_layers = true;           // layers after the first start from the previous point's
 };
 
 // Empty when `a` and `b` are the same sweep, else what differs.
@@ -39,13 +40,27 @@ enum class PointState {
   kFinished,   // the job ended; status and result recorded
 };
 
+// Per layer of a finished job: where it ended and its last Jacobian.
+struct LayerResult {
+  std::vector<double> controls_deg;      // free controls, request order
+  std::vector<double> jacobian_per_deg;  // row-major targets x free; may be empty
+};
+
+// Per layer of a submitted job: its warm start (Layer.start_shift_deg and
+// Layer.initial_jacobian_per_deg); both empty: none.
+struct LayerStart {
+  std::vector<double> shift_deg;
+  std::vector<double> jacobian_per_deg;
+};
+
 struct PointRecord {
   PointState state = PointState::kPending;
   std::string job_id;
   // Starting values (deg) given to free controls, fixed when the point is
   // first submitted; empty: the case's `init` values.
   std::map<std::string, double> start;
-  std::string start_from;  // e.g. "secant of points 1, 2"; empty: the case
+  std::string start_from;                // e.g. "secant of points 1, 2"; empty: the case
+  std::vector<LayerStart> layer_starts;  // per layer; empty: none
   // The result, once finished.
   std::string status;  // "converged", "failed", "cancelled"
   std::string message;
@@ -54,7 +69,11 @@ struct PointRecord {
   int iterations = 0;                      // Newton iterations, all layers
   int evaluations = 0;
   int cache_hits = 0;
-  double wall_seconds = 0;  // job created -> finished, on trimd
+  double wall_seconds = 0;          // job created -> finished, on trimd
+  std::vector<LayerResult> layers;  // layers run
+  // Of `evaluations`, those of the last layer (the expensive one in a
+  // two-layer trim).
+  int last_layer_evaluations = 0;
 };
 
 struct SweepState {

@@ -31,6 +31,7 @@ add_executable(sweep_service_test sweep_service_test.cc)
 target_include_directories(sweep_service_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(sweep_service_test PRIVATE rotortrim_proto nlohmann_json::nlohmann_json
   GTest::gtest_main)
-target_compile_definitions(sweep_service_test PRIVATE TRIMCTL_PATH="$<TARGET_FILE:trimctl>")
+target_compile_definitions(sweep_service_test PRIVATE TRIMCTL_PATH="$<TARGET_FILE:trimctl>"
+  TRIMD_PATH="$<TARGET_FILE:trimd>")
 add_dependencies(sweep_service_test trimd trimctl trim-worker)
 gtest_discover_tests(sweep_service_test PROPERTIES LABELS service TIMEOUT 300)

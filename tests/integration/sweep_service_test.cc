@@ -18,6 +18,7 @@ namespace rotortrim::testing {
 namespace {
 
 const std::string kTrimctl = TRIMCTL_PATH;
+const std::string kTrimd = TRIMD_PATH;
 
 class SweepServiceTest : public ::testing::Test {
  protected:
@@ -151,6 +152,74 @@ TEST_F(SweepServiceTest, InterruptStopsTheLocalTrimdAndARerunFinishesTheSweep) {
   for (size_t i = 1; i < lines.size(); ++i) {
     EXPECT_NE(lines[i].find(",converged,"), std::string::npos) << lines[i];
   }
+}
+
+TEST_F(SweepServiceTest, WarmLayersStartFromThePreviousPointsShiftAndJacobian) {
+  // A shared trimd (not --local), two actuator layers, the second Broyden.
+  Process trimd({kTrimd, "--listen", "127.0.0.1:0", "--store", dir_ + "/shared.sqlite",
+                 "--local-workers", "2"});
+  bool ok = false;
+  const std::string address = trimd.ReadUntil("trimd listening on ", &ok);
+  ASSERT_TRUE(ok);
+  trimd.ReadUntil("trimd workers ready", &ok);
+  ASSERT_TRUE(ok);
+  const std::string layers =
+      "layers=[{model: actuator, inflow: uniform, radial: 24, azimuthal: 36}, "
+      "{model: actuator, inflow: linear, radial: 24, azimuthal: 36, jacobian: broyden}]";
+  auto sweep = [&](const std::string& state, bool cold) {
+    std::vector<std::string> args = {kTrimctl,
+                                     "--server",
+                                     address,
+                                     "sweep",
+                                     case_path_,
+                                     "--vary",
+                                     "flight.advance_ratio=0.1:0.3:0.1",
+                                     "--set",
+                                     layers,
+                                     "--state",
+                                     dir_ + "/" + state,
+                                     "--quiet",
+                                     "--format",
+                                     "json"};
+    if (cold) args.push_back("--cold-layers");
+    RunResult r = RunCommand(args);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return nlohmann::json::parse(r.output);
+  };
+  auto layer2_fd = [&](const std::string& job) {
+    RunResult r = RunCommand({kTrimctl, "--server", address, "show", job, "--format", "json"});
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return nlohmann::json::parse(r.output)["layers"][1]["jacobian_evaluations"].get<int>();
+  };
+  const nlohmann::json warm = sweep("warm.json", false);
+  const nlohmann::json cold = sweep("cold.json", true);
+  ASSERT_EQ(warm.size(), 3u);
+  std::ifstream in(dir_ + "/warm.json");
+  const nlohmann::json state = nlohmann::json::parse(in);
+  const nlohmann::json& starts = state["points"][1]["layer_starts"];
+  ASSERT_EQ(starts.size(), 2u);
+  EXPECT_TRUE(starts[0]["shift_deg"].empty());  // the first layer is seeded by init values
+  ASSERT_EQ(starts[1]["shift_deg"].size(), 3u);
+  EXPECT_EQ(starts[1]["jacobian_per_deg"].size(), 9u);  // 3 targets x 3 free controls
+  // The shift is point 0's layer-2 answer minus its layer-1 answer.
+  const nlohmann::json& l0 = state["points"][0]["layers"];
+  EXPECT_NEAR(starts[1]["shift_deg"][0].get<double>(),
+              l0[1]["controls_deg"][0].get<double>() - l0[0]["controls_deg"][0].get<double>(),
+              1e-12);
+  EXPECT_EQ(warm[1]["start_from"], "point 0; later layers from point 0");
+  EXPECT_EQ(cold[1]["start_from"], "point 0");
+  // The first point measures its layer-2 Jacobian; the warm ones do not.
+  EXPECT_EQ(layer2_fd(warm[0]["job"]), 3);
+  EXPECT_EQ(layer2_fd(warm[1]["job"]), 0);
+  EXPECT_EQ(layer2_fd(warm[2]["job"]), 0);
+  EXPECT_EQ(layer2_fd(cold[1]["job"]), 3);
+  for (int i = 0; i < 3; ++i) {
+    for (const auto& [name, v] : warm[i]["controls"].items()) {
+      EXPECT_NEAR(v.get<double>(), cold[i]["controls"][name].get<double>(), 1e-4) << i << name;
+    }
+  }
+  trimd.Signal(SIGTERM);
+  EXPECT_EQ(trimd.Wait(), 0);
 }
 
 }  // namespace
