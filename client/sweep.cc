@@ -118,7 +118,12 @@ void ChooseStart(Run& run, int i, PointRecord* rec) {
   } else {
     rec->start_from = absl::StrCat("point ", used.back());
   }
-  if (!rec->layer_starts.empty()) {
+  bool warm = false;
+  for (const LayerStart& l : rec->layer_starts) {
+    warm = warm || !l.shift_deg.empty() || !l.jacobian_per_deg.empty();
+  }
+  if (!warm) rec->layer_starts.clear();
+  if (warm) {
     absl::StrAppend(&rec->start_from, "; later layers from point ", used.back());
   }
 }
