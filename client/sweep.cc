@@ -209,8 +209,11 @@ void RunPoint(Run& run, int i) {
     const grpc::Status s = run.stub->SubmitTrim(&ctx, req, &resp);
     std::lock_guard<std::mutex> lock(run.mu);
     if (!s.ok()) {
-      if (s.error_code() == grpc::StatusCode::UNAVAILABLE ||
-          s.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED) {
+      // Only a verdict on the request fails the point; anything else (trimd
+      // gone or stopping, a cancelled call) leaves it pending for the next run.
+      if (s.error_code() != grpc::StatusCode::INVALID_ARGUMENT &&
+          s.error_code() != grpc::StatusCode::FAILED_PRECONDITION &&
+          s.error_code() != grpc::StatusCode::OUT_OF_RANGE) {
         run.abort_code = RpcError(run.server, s);
         return;
       }
