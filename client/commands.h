@@ -46,7 +46,11 @@ struct SweepCommand {
   std::string predictor = "secant";
   bool warm_layers = true;  // continuation also warms the layers after the first
   std::string state;        // state file; empty: none (nothing to resume from)
-  int parallel = 4;         // chains followed at once
+  bool report = false;      // print the state's results, run nothing
+  // The first option given that fixes what the sweep is (--set, --zip, ...):
+  // not allowed when the sweep comes from the state file alone.
+  std::string spec_option;
+  int parallel = 4;  // chains followed at once
   std::string format = "table";
   bool quiet = false;
   bool no_reuse = false;

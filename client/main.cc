@@ -78,10 +78,11 @@ int main(int argc, char** argv) {
   bool no_continuation = false;
   auto* sweep = app.add_subcommand(
       "sweep", "trim a case over a grid of values; restartable with --state (docs/sweeps.md)");
-  sweep->add_option("CASE", sw.case_path, "case file (YAML)")->required();
+  sweep->add_option("CASE", sw.case_path,
+                    "case file (YAML); omit it and --vary to carry on "
+                    "with the sweep of --state");
   // One value per occurrence, so that `--vary K=V CASE` leaves CASE alone.
   sweep->add_option("--vary", sw.vary, "KEY=V1,V2,... or KEY=START:STOP:STEP (repeatable)")
-      ->required()
       ->expected(1)
       ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
@@ -99,6 +100,7 @@ int main(int argc, char** argv) {
                   "layers after the first start from the layer below, with their own Jacobian, "
                   "not from the previous point's");
   sweep->add_option("--state", sw.state, "state file: run again to carry on where it stopped");
+  sweep->add_flag("--report", sw.report, "print the results so far from --state; run nothing");
   sweep->add_option("--parallel", sw.parallel, "chains followed at once")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
@@ -133,6 +135,10 @@ int main(int argc, char** argv) {
   if (*sweep) {
     sw.continuation = !no_continuation;
     sw.warm_layers = !cold_layers;
+    for (const char* name :
+         {"--set", "--zip", "--no-continuation", "--predictor", "--cold-layers"}) {
+      if (sw.spec_option.empty() && sweep->count(name) > 0) sw.spec_option = name;
+    }
     return CmdSweep(g, sw);
   }
   return kBadInput;

@@ -301,39 +301,79 @@ void Print(const SweepCommand& o, const SweepPlan& plan, const SweepState& state
 
 }  // namespace
 
-int CmdSweep(const GlobalOptions& g, const SweepCommand& o) {
+int CmdSweep(const GlobalOptions& g, const SweepCommand& command) {
+  SweepCommand o = command;
   if (BadFormat(o.format, {"table", "csv", "json"})) return kBadInput;
   if (o.predictor != "secant" && o.predictor != "previous") {
     std::cerr << "trimctl: --predictor " << o.predictor << ": unknown (secant, previous)\n";
     return kBadInput;
   }
+  if (o.report && o.state.empty()) {
+    std::cerr << "trimctl: sweep --report: give the --state file to report on\n";
+    return kBadInput;
+  }
   SweepOptions so;
+  std::vector<std::pair<std::string, std::string>> sets;
+  if (o.case_path.empty() != o.vary.empty()) {
+    std::cerr << "trimctl: sweep: give CASE and --vary (a sweep), or only --state FILE (to carry "
+                 "on with the sweep it holds)\n";
+    return kBadInput;
+  }
+  if (o.case_path.empty()) {
+    // Everything from the state file.
+    if (o.state.empty()) {
+      std::cerr << "trimctl: sweep: give CASE and --vary, or --state FILE of a sweep\n";
+      return kBadInput;
+    }
+    if (!o.spec_option.empty()) {
+      std::cerr << "trimctl: sweep " << o.spec_option << ": a sweep carried on from --state "
+                << o.state << " keeps the settings it was started with\n";
+      return kBadInput;
+    }
+    absl::StatusOr<std::optional<SweepState>> loaded = LoadSweepState(o.state);
+    if (!loaded.ok()) {
+      std::cerr << "trimctl: " << loaded.status().message() << "\n";
+      return kBadInput;
+    }
+    if (!loaded->has_value()) {
+      std::cerr << "trimctl: " << o.state << ": no such sweep state file\n";
+      return kBadInput;
+    }
+    const SweepSpec& spec = (*loaded)->spec;
+    o.case_path = spec.case_path;
+    o.zip = spec.zip;
+    o.continuation = spec.continuation;
+    o.predictor = spec.predictor;
+    o.warm_layers = spec.warm_layers;
+    so.axes = spec.axes;
+    sets = spec.set;
+  } else {
+    for (const std::string& arg : o.vary) {
+      absl::StatusOr<SweepAxis> axis = ParseVary(arg);
+      if (!axis.ok()) {
+        std::cerr << "trimctl: " << axis.status().message() << "\n";
+        return kBadInput;
+      }
+      so.axes.push_back(std::move(*axis));
+    }
+    for (const std::string& arg : o.set) {
+      absl::StatusOr<std::pair<std::string, std::string>> kv = ParseSet(arg);
+      if (!kv.ok()) {
+        std::cerr << "trimctl: " << kv.status().message() << "\n";
+        return kBadInput;
+      }
+      for (const SweepAxis& a : so.axes) {
+        if (a.key == kv->first) {
+          std::cerr << "trimctl: --set " << arg << ": " << a.key << " is also swept (--vary)\n";
+          return kBadInput;
+        }
+      }
+      sets.push_back(std::move(*kv));
+    }
+  }
   so.zip = o.zip;
   so.continuation = o.continuation;
   so.predictor = o.predictor == "previous" ? Predictor::kPrevious : Predictor::kSecant;
-  for (const std::string& arg : o.vary) {
-    absl::StatusOr<SweepAxis> axis = ParseVary(arg);
-    if (!axis.ok()) {
-      std::cerr << "trimctl: " << axis.status().message() << "\n";
-      return kBadInput;
-    }
-    so.axes.push_back(std::move(*axis));
-  }
-  std::vector<std::pair<std::string, std::string>> sets;
-  for (const std::string& arg : o.set) {
-    absl::StatusOr<std::pair<std::string, std::string>> kv = ParseSet(arg);
-    if (!kv.ok()) {
-      std::cerr << "trimctl: " << kv.status().message() << "\n";
-      return kBadInput;
-    }
-    for (const SweepAxis& a : so.axes) {
-      if (a.key == kv->first) {
-        std::cerr << "trimctl: --set " << arg << ": " << a.key << " is also swept (--vary)\n";
-        return kBadInput;
-      }
-    }
-    sets.push_back(std::move(*kv));
-  }
   absl::StatusOr<SweepPlan> plan = PlanSweep(so);
   if (!plan.ok()) {
     std::cerr << "trimctl: " << plan.status().message() << "\n";
@@ -386,6 +426,17 @@ int CmdSweep(const GlobalOptions& g, const SweepCommand& o) {
         return kBadInput;
       }
       run.state = std::move(**loaded);
+    }
+    if (o.report) {
+      if (!loaded->has_value()) {
+        std::cerr << "trimctl: " << o.state << ": no such sweep state file\n";
+        return kBadInput;
+      }
+      Print(o, *plan, run.state);
+      for (const PointRecord& p : run.state.points) {
+        if (p.status != "converged") return kNotConverged;
+      }
+      return kOk;
     }
     run.Save();
     if (run.abort_code != 0) return kBadInput;

@@ -82,6 +82,11 @@ TEST_F(SweepServiceTest, RunsRerunsFromItsStateAndResumesAfterACrash) {
   RunResult r2 = RunCommand(again);
   EXPECT_EQ(r2.exit_code, 0);
   EXPECT_EQ(r2.output, r.output);
+  // The state file alone names the sweep.
+  RunResult r2b = RunCommand({kTrimctl, "sweep", "--state", dir_ + "/state.json", "--format", "csv",
+                              "--quiet", "--local", "--trimd", "/nonexistent/trimd"});
+  EXPECT_EQ(r2b.exit_code, 0);
+  EXPECT_EQ(r2b.output, r.output);
 
   // A crash while point 1 was being followed and before point 2 was
   // submitted: point 1's job is followed again, point 2 is submitted again
@@ -96,6 +101,14 @@ TEST_F(SweepServiceTest, RunsRerunsFromItsStateAndResumesAfterACrash) {
   crashed["points"][2]["state"] = "pending";
   crashed["points"][2]["job_id"] = "";
   WriteState(crashed);
+  RunResult report = RunCommand(
+      {kTrimctl, "sweep", "--state", dir_ + "/state.json", "--report", "--format", "csv"});
+  EXPECT_EQ(report.exit_code, 1);  // not every point has converged (yet)
+  const std::vector<std::string> rows = Lines(report.output);
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_NE(rows[1].find(",converged,"), std::string::npos);
+  EXPECT_NE(rows[2].find(",submitted,"), std::string::npos);
+  EXPECT_NE(rows[3].find(",pending,"), std::string::npos);
   RunResult r3 = RunCommand(Sweep(sweep));
   ASSERT_EQ(r3.exit_code, 0) << r3.output;
   const nlohmann::json resumed = State();
