@@ -389,12 +389,20 @@ int LayerCalls(const Model& m, int layer) {
   return n;
 }
 
-TEST(RunTrim, LowerLayerJacobianStartsTheSecondLayerWithoutPerturbations) {
+// ThreeControlSpec with layer 2's policy `policy`, on a model whose second
+// layer gives 20 % more load.
+absl::StatusOr<TrimSummary> RunTwoLayers(LayerJacobian policy, Model* model,
+                                         TrimSpec* spec_out = nullptr) {
   TrimSpec spec = ThreeControlSpec();
-  spec.layers[1].jacobian = LayerJacobian::kLowerLayer;
+  spec.layers[1].jacobian = policy;
+  model->gains = {1.0, 1.2};
+  if (spec_out != nullptr) *spec_out = spec;
+  return RunTrim(spec, model->Evaluator());
+}
+
+TEST(RunTrim, LowerLayerJacobianStartsTheSecondLayerWithoutPerturbations) {
   Model model;
-  model.gains = {1.0, 1.2};
-  absl::StatusOr<TrimSummary> s = RunTrim(spec, model.Evaluator());
+  absl::StatusOr<TrimSummary> s = RunTwoLayers(LayerJacobian::kLowerLayer, &model);
   ASSERT_TRUE(s.ok()) << s.status();
   ASSERT_TRUE(s->converged) << s->message;
   EXPECT_NEAR(s->loads[kCFY], 0.01, 1e-9);
@@ -412,21 +420,16 @@ TEST(RunTrim, LowerLayerJacobianStartsTheSecondLayerWithoutPerturbations) {
   EXPECT_EQ(LayerCalls(model, 1), l2.evaluations);
 
   // Against finite differences in the second layer.
-  TrimSpec fd_spec = ThreeControlSpec();
   Model fd;
-  fd.gains = {1.0, 1.2};
-  absl::StatusOr<TrimSummary> f = RunTrim(fd_spec, fd.Evaluator());
+  absl::StatusOr<TrimSummary> f = RunTwoLayers(LayerJacobian::kFiniteDifference, &fd);
   ASSERT_TRUE(f.ok() && f->converged);
   EXPECT_LT(l2.evaluations, f->layers[1].newton.evaluations);
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(s->controls_rad[i], f->controls_rad[i], 1e-6);
 }
 
 TEST(RunTrim, BroydenLayerMeasuresItsJacobianOnce) {
-  TrimSpec spec = ThreeControlSpec();
-  spec.layers[1].jacobian = LayerJacobian::kBroyden;
   Model model;
-  model.gains = {1.0, 1.2};
-  absl::StatusOr<TrimSummary> s = RunTrim(spec, model.Evaluator());
+  absl::StatusOr<TrimSummary> s = RunTwoLayers(LayerJacobian::kBroyden, &model);
   ASSERT_TRUE(s.ok()) << s.status();
   ASSERT_TRUE(s->converged) << s->message;
   const NewtonSummary& l2 = s->layers[1].newton;
@@ -438,11 +441,9 @@ TEST(RunTrim, AWarmStartShiftsTheLayerStartAndGivesItsFirstJacobian) {
   // A cold two-layer trim, then the same warmed with the cold one's layer
   // shift and last layer-2 Jacobian: layer 2 starts at its answer and
   // measures nothing.
-  TrimSpec spec = ThreeControlSpec();
-  spec.layers[1].jacobian = LayerJacobian::kBroyden;
+  TrimSpec spec;
   Model cold;
-  cold.gains = {1.0, 1.2};
-  absl::StatusOr<TrimSummary> c = RunTrim(spec, cold.Evaluator());
+  absl::StatusOr<TrimSummary> c = RunTwoLayers(LayerJacobian::kBroyden, &cold, &spec);
   ASSERT_TRUE(c.ok() && c->converged);
   const Eigen::VectorXd shift = c->layers[1].newton.x - c->layers[0].newton.x;
   const Eigen::MatrixXd& j2 = c->layers[1].newton.jacobian;
