@@ -182,9 +182,19 @@ std::string Solver::StagnationHint(double current) const {
   const double recent = *std::min_element(norms.end() - kStagnationWindow, norms.end());
   const double before = *std::min_element(norms.begin(), norms.end() - kStagnationWindow);
   if (!(recent > 0.5 * before)) return "";
-  return absl::StrCat("; the residual did not halve in the last ", kStagnationWindow,
-                      " iterations (best ", Num(recent), " against ", Num(before),
-                      " before): the outputs may be noisy or discontinuous at this tolerance");
+  const std::string stalled =
+      absl::StrCat("; the residual did not halve in the last ", kStagnationWindow,
+                   " iterations (best ", Num(recent), " against ", Num(before), " before)");
+  // Tolerances sit a little above a model's noise; a residual that stalls
+  // far above them is not noise.
+  constexpr double kFarAboveTolerance = 10;
+  if (recent > kFarAboveTolerance) {
+    return absl::StrCat(stalled,
+                        " and stays far above the tolerance: the targets may be beyond what the "
+                        "free controls can reach here (a thrust or moment limit), or the outputs "
+                        "are discontinuous");
+  }
+  return absl::StrCat(stalled, ": the outputs may be noisy or discontinuous at this tolerance");
 }
 
 Eigen::Index Solver::WorstOutput(const Eigen::VectorXd& residual) const {

@@ -169,8 +169,10 @@ struct NewtonCallbacks {
 // batch: no Jacobian is needed any more); if it is not converged the result
 // is kMaxIterations (its message adds a hint when the residual stopped
 // falling over the last 4 base points without step_limit cutting the steps:
-// noisy or discontinuous outputs). Non-finite outputs -> kNonFiniteOutputs; an evaluator
-// error (or a wrong number of results/outputs) -> kEvaluationFailed.
+// noisy or discontinuous outputs, or, when it stalls above 10 tolerances,
+// targets that may be out of the controls' reach). Non-finite outputs ->
+// kNonFiniteOutputs; an evaluator error (or a wrong number of results /
+// outputs) -> kEvaluationFailed.
 //
 // Summary: x / y / residual are those of the last base point evaluated (x0
 // with empty y / residual if none was); iterations = Newton steps taken;

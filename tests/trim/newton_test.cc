@@ -604,6 +604,26 @@ TEST(SolveNewton, StagnationIsNamedInTheMaxIterationsMessage) {
   EXPECT_THAT(t->message, ::testing::Not(::testing::HasSubstr("did not halve"))) << t->message;
 }
 
+// A target above the model's maximum (y = x - x^3 peaks at 0.385): Newton
+// cycles around the peak and the message says the target may be out of reach.
+TEST(SolveNewton, ATargetAboveTheModelsPeakIsNamedAsPossiblyOutOfReach) {
+  Recorder rec;
+  rec.f = [](const Eigen::VectorXd& x) -> Eigen::VectorXd {
+    return Eigen::VectorXd::Constant(1, x[0] - x[0] * x[0] * x[0]);
+  };
+  NewtonProblem problem =
+      MakeProblem(Eigen::VectorXd::Zero(1), Eigen::VectorXd::Constant(1, 0.5), 1e-6);
+  NewtonOptions options;
+  options.step_limit = 10;  // the cycle's steps are not cut
+  options.max_iterations = 10;
+  absl::StatusOr<NewtonSummary> s = SolveNewton(problem, options, rec.Evaluator());
+  ASSERT_TRUE(s.ok()) << s.status();
+  EXPECT_EQ(s->termination, Termination::kMaxIterations);
+  EXPECT_THAT(s->message, ::testing::HasSubstr("stays far above the tolerance: the targets may be "
+                                               "beyond what the free controls can reach here"))
+      << s->message;
+}
+
 TEST(SolveNewton, AlreadyConvergedTakesNoStep) {
   Recorder rec;
   rec.f = [](const Eigen::VectorXd& x) -> Eigen::VectorXd { return x; };
