@@ -407,7 +407,14 @@ int CmdSweep(const GlobalOptions& g, const SweepCommand& command) {
   spec.warm_layers = o.warm_layers;
   run.state.spec = spec;
   run.state.points.resize(plan->points.size());
+  SweepStateLock lock;
   if (!o.state.empty()) {
+    if (!o.report) {
+      if (absl::Status s = lock.Acquire(o.state); !s.ok()) {
+        std::cerr << "trimctl: " << s.message() << "\n";
+        return kBadInput;
+      }
+    }
     absl::StatusOr<std::optional<SweepState>> loaded = LoadSweepState(o.state);
     if (!loaded.ok()) {
       std::cerr << "trimctl: " << loaded.status().message() << "\n";

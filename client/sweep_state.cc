@@ -1,6 +1,7 @@
 #include "client/sweep_state.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -256,6 +257,29 @@ absl::Status SaveSweepState(const std::string& path, const SweepState& state) {
     return absl::UnavailableError(absl::StrCat(path, ": cannot replace: ", std::strerror(errno)));
   }
   return absl::OkStatus();
+}
+
+absl::Status SweepStateLock::Acquire(const std::string& path) {
+  const std::string lock = path + ".lock";
+  fd_ = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) {
+    return absl::UnavailableError(absl::StrCat(lock, ": cannot open: ", std::strerror(errno)));
+  }
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    ::close(fd_);
+    fd_ = -1;
+    if (err == EWOULDBLOCK) {
+      return absl::FailedPreconditionError(
+          absl::StrCat(path, " is in use by another trimctl sweep (", lock, " is locked)"));
+    }
+    return absl::UnavailableError(absl::StrCat(lock, ": cannot lock: ", std::strerror(err)));
+  }
+  return absl::OkStatus();
+}
+
+SweepStateLock::~SweepStateLock() {
+  if (fd_ >= 0) ::close(fd_);
 }
 
 }  // namespace rotortrim::client

@@ -86,4 +86,16 @@ struct SweepState {
 absl::StatusOr<std::optional<SweepState>> LoadSweepState(const std::string& path);
 absl::Status SaveSweepState(const std::string& path, const SweepState& state);
 
+// Holds `path`.lock (flock, released when the process ends, even by a crash)
+// so that one sweep at a time runs on a state file. FailedPrecondition when
+// another process holds it.
+class SweepStateLock {
+ public:
+  absl::Status Acquire(const std::string& path);
+  ~SweepStateLock();
+
+ private:
+  int fd_ = -1;
+};
+
 }  // namespace rotortrim::client

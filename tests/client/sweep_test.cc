@@ -213,6 +213,20 @@ TEST_F(SweepStateTest, MissingFileIsNoStateAndOthersAreErrors) {
               HasSubstr("cut.json: corrupt sweep state file"));
 }
 
+TEST_F(SweepStateTest, OneSweepAtATimeHoldsTheStateFile) {
+  const std::string path = dir_ + "/s.json";
+  {
+    SweepStateLock first;
+    ASSERT_TRUE(first.Acquire(path).ok());
+    SweepStateLock second;
+    const absl::Status s = second.Acquire(path);
+    EXPECT_EQ(s.code(), absl::StatusCode::kFailedPrecondition);
+    EXPECT_THAT(s.message(), HasSubstr("s.json is in use by another trimctl sweep"));
+  }
+  SweepStateLock again;  // released with its holder
+  EXPECT_TRUE(again.Acquire(path).ok());
+}
+
 TEST(SpecDifference, NamesWhatChanged) {
   SweepSpec a = Spec(), b = Spec();
   EXPECT_EQ(SpecDifference(a, b), "");

@@ -2,9 +2,11 @@
 // real SQLite store and the sweep's state file, through a finished sweep, a
 // rerun served from the state, a resume after a simulated crash, and an
 // interrupt (SIGINT) in the middle of a sweep.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <stdlib.h>
+#include <sys/file.h>
 
 #include <filesystem>
 #include <fstream>
@@ -118,6 +120,19 @@ TEST_F(SweepServiceTest, RunsRerunsFromItsStateAndResumesAfterACrash) {
   EXPECT_EQ(resumed["points"][2]["cache_hits"], resumed["points"][2]["evaluations"]);
   for (int i = 0; i < 3; ++i) {
     EXPECT_EQ(resumed["points"][i]["controls"], first["points"][i]["controls"]) << i;
+  }
+
+  // One sweep at a time on a state file: a held lock (as by a running
+  // trimctl sweep) turns another one away.
+  {
+    const int fd = ::open((dir_ + "/state.json.lock").c_str(), O_RDWR | O_CREAT, 0644);
+    ASSERT_GE(fd, 0);
+    ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+    RunResult busy = RunCommand(Sweep(sweep), /*capture_stderr=*/true);
+    ::close(fd);
+    EXPECT_EQ(busy.exit_code, 2);
+    EXPECT_NE(busy.output.find("is in use by another trimctl sweep"), std::string::npos)
+        << busy.output;
   }
 
   // The state file belongs to this sweep only.
