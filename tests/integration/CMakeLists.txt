@@ -35,3 +35,13 @@ target_compile_definitions(sweep_service_test PRIVATE TRIMCTL_PATH="$<TARGET_FIL
   TRIMD_PATH="$<TARGET_FILE:trimd>")
 add_dependencies(sweep_service_test trimd trimctl trim-worker)
 gtest_discover_tests(sweep_service_test PROPERTIES LABELS service TIMEOUT 300)
+
+# Needs the one-node Slurm cluster of scripts/slurm-local (SLURM_CONF).
+add_executable(slurm_test slurm_test.cc)
+target_include_directories(slurm_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(slurm_test PRIVATE rotortrim_proto nlohmann_json::nlohmann_json
+  GTest::gtest_main)
+target_compile_definitions(slurm_test PRIVATE TRIMCTL_PATH="$<TARGET_FILE:trimctl>"
+  BIN_DIR="$<TARGET_FILE_DIR:trim-worker>" ROTORTRIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(slurm_test trimd trimctl trim-worker)
+gtest_discover_tests(slurm_test PROPERTIES LABELS service TIMEOUT 180)

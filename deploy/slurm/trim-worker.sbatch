@@ -1,0 +1,41 @@
+#!/bin/bash
+# One rotortrim solver worker as a Slurm job: its tasks are the MPI ranks of
+# one trim-worker (launched by srun with PMIx); rank 0 dials the coordinator,
+# so compute nodes need no inbound port. docs/deployment.md.
+#
+#   sbatch --export=ALL,TRIMD=head-node:50051 deploy/slurm/trim-worker.sbatch
+#   sbatch --array=1-8 --ntasks=16 --export=ALL,TRIMD=head-node:50051 deploy/slurm/trim-worker.sbatch
+#
+# Environment: TRIMD (required) the coordinator's HOST:PORT, or TRIMD_FILE a
+# file holding it (what deploy/slurm/trimd.sbatch writes); ROTORTRIM_BIN the
+# directory of trim-worker (default: build/bin under the submit directory);
+# ROTORTRIM_SRUN_MPI srun's --mpi plugin (default pmix).
+#
+# At the time limit Slurm sends TERM 120 s early (--signal below); the worker
+# then stops in order, and trimd gives its unfinished evaluations to the other
+# workers. Resubmit (or use an array) to keep the pool at strength.
+#SBATCH --job-name=trim-worker
+#SBATCH --ntasks=4
+#SBATCH --time=12:00:00
+#SBATCH --signal=B:TERM@120
+#SBATCH --output=trim-worker-%j.out
+set -euo pipefail
+
+if [ -z "${TRIMD:-}" ] && [ -n "${TRIMD_FILE:-}" ]; then
+  for _ in $(seq 1 120); do
+    [ -s "$TRIMD_FILE" ] && break
+    sleep 1
+  done
+  TRIMD=$(cat "$TRIMD_FILE")
+fi
+: "${TRIMD:?set TRIMD=HOST:PORT (or TRIMD_FILE) of the trimd to serve: sbatch --export=ALL,TRIMD=...}"
+BIN=${ROTORTRIM_BIN:-${SLURM_SUBMIT_DIR:-$PWD}/build/bin}
+NAME="slurm-${SLURM_JOB_ID:-local}${SLURM_ARRAY_TASK_ID:+-$SLURM_ARRAY_TASK_ID}"
+
+srun --mpi="${ROTORTRIM_SRUN_MPI:-pmix}" --kill-on-bad-exit=1 \
+  "$BIN/trim-worker" --coordinator "$TRIMD" --name "$NAME" &
+step=$!
+# TERM (time limit, scancel) reaches this shell: pass it to the job step,
+# whose rank 0 stops the worker in order.
+trap 'kill -TERM "$step" 2>/dev/null || true' TERM INT
+wait "$step" || wait "$step"

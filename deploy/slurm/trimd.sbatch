@@ -1,0 +1,36 @@
+#!/bin/bash
+# The rotortrim coordinator as a long Slurm job, for clusters where daemons
+# may not run on the login node. It listens on a kernel-chosen port and
+# writes its HOST:PORT to $ROTORTRIM_DIR/trimd.address, where worker jobs
+# (TRIMD_FILE) and trimctl (TRIMCTL_SERVER=$(cat ...)) find it.
+# docs/deployment.md.
+#
+#   sbatch --export=ALL,ROTORTRIM_DIR=$PWD/campaign deploy/slurm/trimd.sbatch
+#
+# The store ($ROTORTRIM_DIR/trimd.sqlite) keeps every evaluation and job: when
+# this job ends (time limit, node failure), submitting it again resumes the
+# jobs where they were. ROTORTRIM_ADVERTISE_HOST: the host name written to
+# trimd.address (default: hostname -f); ROTORTRIM_PORT: a fixed port.
+#SBATCH --job-name=trimd
+#SBATCH --ntasks=1
+#SBATCH --cpus-per-task=2
+#SBATCH --time=7-00:00:00
+#SBATCH --output=trimd-%j.out
+set -euo pipefail
+
+DIR=${ROTORTRIM_DIR:-${SLURM_SUBMIT_DIR:-$PWD}}
+BIN=${ROTORTRIM_BIN:-${SLURM_SUBMIT_DIR:-$PWD}/build/bin}
+mkdir -p "$DIR"
+rm -f "$DIR/trimd.address"
+"$BIN/trimd" --listen "0.0.0.0:${ROTORTRIM_PORT:-0}" --store "$DIR/trimd.sqlite" |
+  while IFS= read -r line; do
+    echo "$line"
+    case "$line" in
+      "trimd listening on "*)
+        port=${line##*:}
+        host=${ROTORTRIM_ADVERTISE_HOST:-$(hostname -f 2>/dev/null || hostname)}
+        echo "$host:$port" > "$DIR/trimd.address.tmp"
+        mv "$DIR/trimd.address.tmp" "$DIR/trimd.address"
+        ;;
+    esac
+  done
