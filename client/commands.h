@@ -47,6 +47,7 @@ struct SweepCommand {
   bool warm_layers = true;  // continuation also warms the layers after the first
   std::string state;        // state file; empty: none (nothing to resume from)
   bool report = false;      // print the state's results, run nothing
+  bool retry = false;       // run the state's unconverged points again
   // The first option given that fixes what the sweep is (--set, --zip, ...):
   // not allowed when the sweep comes from the state file alone.
   std::string spec_option;

@@ -101,6 +101,8 @@ int main(int argc, char** argv) {
                   "not from the previous point's");
   sweep->add_option("--state", sw.state, "state file: run again to carry on where it stopped");
   sweep->add_flag("--report", sw.report, "print the results so far from --state; run nothing");
+  sweep->add_flag("--retry", sw.retry,
+                  "run again the points of --state that ended without converging");
   sweep->add_option("--parallel", sw.parallel, "chains followed at once")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

@@ -433,6 +433,14 @@ int CmdSweep(const GlobalOptions& g, const SweepCommand& command) {
         return kBadInput;
       }
       run.state = std::move(**loaded);
+      if (o.retry && !o.report) {
+        // Points that ended without converging (cancelled, failed, not
+        // converged) run again from a fresh start; what the store has of
+        // them is reused.
+        for (PointRecord& p : run.state.points) {
+          if (p.state == PointState::kFinished && p.status != "converged") p = PointRecord{};
+        }
+      }
     }
     if (o.report) {
       if (!loaded->has_value()) {

@@ -71,8 +71,8 @@ std::vector<std::vector<std::string>> Rows(const SweepPlan& plan, const SweepSta
       if (it == p.controls.end()) {
         r.push_back("");
       } else {
-        std::string v = precise ? absl::StrFormat("%.10g", it->second)
-                                : absl::StrFormat("%.4f", it->second);
+        std::string v =
+            precise ? absl::StrFormat("%.10g", it->second) : absl::StrFormat("%.4f", it->second);
         if (v == "-0.0000") v = "0.0000";  // a round-off below the printed digits
         r.push_back(std::move(v));
       }

@@ -122,6 +122,23 @@ TEST_F(SweepServiceTest, RunsRerunsFromItsStateAndResumesAfterACrash) {
     EXPECT_EQ(resumed["points"][i]["controls"], first["points"][i]["controls"]) << i;
   }
 
+  // --retry runs a point that ended without converging (here: cancelled)
+  // again; the store has all of its evaluations.
+  nlohmann::json cancelled = resumed;
+  cancelled["points"][0]["status"] = "cancelled";
+  WriteState(cancelled);
+  RunResult plain = RunCommand(Sweep(sweep));
+  EXPECT_EQ(plain.exit_code, 1);  // without --retry a cancelled point stays so
+  std::vector<std::string> retry = Sweep(sweep);
+  retry.push_back("--retry");
+  RunResult retried = RunCommand(retry);
+  ASSERT_EQ(retried.exit_code, 0) << retried.output;
+  const nlohmann::json after = State();
+  EXPECT_EQ(after["points"][0]["status"], "converged");
+  EXPECT_NE(after["points"][0]["job_id"], resumed["points"][0]["job_id"]);
+  EXPECT_EQ(after["points"][0]["cache_hits"], after["points"][0]["evaluations"]);
+  EXPECT_EQ(after["points"][1]["job_id"], resumed["points"][1]["job_id"]);  // untouched
+
   // One sweep at a time on a state file: a held lock (as by a running
   // trimctl sweep) turns another one away.
   {
