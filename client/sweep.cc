@@ -49,9 +49,18 @@ struct Run {
   SweepState state;
   std::atomic<int> abort_code{0};  // non-zero: stop taking points (trimd gone, state unwritable)
 
+  // The whole state file, compacted (at the start of a run).
   void Save() {
     if (options->state.empty()) return;
     if (absl::Status s = SaveSweepState(options->state, state); !s.ok()) {
+      std::cerr << "trimctl: " << s.message() << "\n";
+      abort_code = kUnreachable;
+    }
+  }
+  // Point i's record, appended (after every change of it).
+  void Save(int i) {
+    if (options->state.empty()) return;
+    if (absl::Status s = AppendSweepPoint(options->state, i, state.points[i]); !s.ok()) {
       std::cerr << "trimctl: " << s.message() << "\n";
       abort_code = kUnreachable;
     }
@@ -221,14 +230,14 @@ void RunPoint(Run& run, int i) {
       rec.status = "failed";
       rec.message = absl::StrCat("trimd rejected the point: ", s.error_message());
       run.state.points[i] = rec;
-      run.Save();
+      run.Save(i);
       run.Say(Prefix(run, i) + rec.message);
       return;
     }
     rec.state = PointState::kSubmitted;
     rec.job_id = resp.job_id();
     run.state.points[i] = rec;
-    run.Save();
+    run.Save(i);
     run.Say(Prefix(run, i) + "job " + rec.job_id + " submitted, starting from " +
             (rec.start_from.empty() ? "the case" : rec.start_from));
   }
@@ -246,7 +255,7 @@ void RunPoint(Run& run, int i) {
   RecordResult(job, &rec);
   std::lock_guard<std::mutex> lock(run.mu);
   run.state.points[i] = rec;
-  run.Save();
+  run.Save(i);
   run.Say(Prefix(run, i) +
           absl::StrFormat("%s, %d iterations, %d evaluations (%d reused), %.2f s", rec.status,
                           rec.iterations, rec.evaluations, rec.cache_hits, rec.wall_seconds) +

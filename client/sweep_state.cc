@@ -200,61 +200,115 @@ std::string SpecDifference(const SweepSpec& a, const SweepSpec& b) {
   return "";
 }
 
+namespace {
+
+// Writes all of `text` to `fd` and syncs it; false with errno set otherwise.
+bool WriteAll(int fd, const std::string& text) {
+  size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) return false;
+    done += static_cast<size_t>(n);
+  }
+  return ::fsync(fd) == 0;
+}
+
+std::string PointLine(size_t index, const PointRecord& p) {
+  Json j = PointToJson(p);
+  j["index"] = index;
+  return j.dump() + "\n";
+}
+
+}  // namespace
+
 absl::StatusOr<std::optional<SweepState>> LoadSweepState(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     if (errno == ENOENT) return std::optional<SweepState>();
     return absl::NotFoundError(absl::StrCat(path, ": cannot read: ", std::strerror(errno)));
   }
-  std::stringstream text;
-  text << in.rdbuf();
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  SweepState s;
+  size_t line_no = 0;
   try {
-    const Json j = Json::parse(text.str());
-    if (!j.is_object() || j.value("format", "") != kFormat) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(path, ": not a sweep state file (no \"format\": \"", kFormat, "\")"));
+    size_t pos = 0;
+    while (pos < text.size()) {
+      const size_t end = text.find('\n', pos);
+      // A last line without its newline is a write cut short by a crash:
+      // the point keeps its previous record.
+      if (end == std::string::npos) break;
+      const std::string line = text.substr(pos, end - pos);
+      pos = end + 1;
+      ++line_no;
+      const Json j = Json::parse(line);
+      if (line_no == 1) {
+        if (!j.is_object() || j.value("format", "") != kFormat) {
+          return absl::InvalidArgumentError(
+              absl::StrCat(path, ": not a sweep state file (no \"format\": \"", kFormat, "\")"));
+        }
+        s.spec = SpecFromJson(j.at("sweep"));
+        s.points.resize(j.at("points").get<size_t>());
+        continue;
+      }
+      const size_t index = j.at("index").get<size_t>();
+      if (index >= s.points.size()) {
+        throw std::runtime_error(absl::StrCat("point ", index, " of ", s.points.size()));
+      }
+      s.points[index] = PointFromJson(j);
     }
-    SweepState s;
-    s.spec = SpecFromJson(j.at("sweep"));
-    for (const Json& p : j.at("points")) s.points.push_back(PointFromJson(p));
-    return std::optional<SweepState>(std::move(s));
   } catch (const std::exception& e) {
-    return absl::InvalidArgumentError(absl::StrCat(path, ": corrupt sweep state file: ", e.what()));
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, ":", line_no, ": corrupt sweep state file: ", e.what()));
   }
+  if (line_no == 0) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": not a sweep state file (empty)"));
+  }
+  return std::optional<SweepState>(std::move(s));
 }
 
 absl::Status SaveSweepState(const std::string& path, const SweepState& state) {
-  Json j;
-  j["format"] = kFormat;
-  j["sweep"] = SpecToJson(state.spec);
-  Json points = Json::array();
+  Json header;
+  header["format"] = kFormat;
+  header["sweep"] = SpecToJson(state.spec);
+  header["points"] = state.points.size();
+  std::string text = header.dump() + "\n";
   for (size_t i = 0; i < state.points.size(); ++i) {
-    Json p = PointToJson(state.points[i]);
-    p["index"] = i;
-    points.push_back(std::move(p));
+    if (state.points[i].state != PointState::kPending) {
+      text += PointLine(i, state.points[i]);
+    }
   }
-  j["points"] = points;
-  const std::string text = j.dump(1) + "\n";
   const std::string tmp = path + ".tmp";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0)
+  if (fd < 0) {
     return absl::UnavailableError(absl::StrCat(tmp, ": cannot write: ", std::strerror(errno)));
-  size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      const int err = errno;
-      ::close(fd);
-      return absl::UnavailableError(absl::StrCat(tmp, ": cannot write: ", std::strerror(err)));
-    }
-    done += static_cast<size_t>(n);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+  if (!WriteAll(fd, text)) {
+    const int err = errno;
+    ::close(fd);
+    return absl::UnavailableError(absl::StrCat(tmp, ": cannot write: ", std::strerror(err)));
+  }
+  if (::close(fd) != 0) {
     return absl::UnavailableError(absl::StrCat(tmp, ": cannot write: ", std::strerror(errno)));
   }
   if (::rename(tmp.c_str(), path.c_str()) != 0) {
     return absl::UnavailableError(absl::StrCat(path, ": cannot replace: ", std::strerror(errno)));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status AppendSweepPoint(const std::string& path, size_t index, const PointRecord& point) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+  if (fd < 0) {
+    return absl::UnavailableError(absl::StrCat(path, ": cannot append: ", std::strerror(errno)));
+  }
+  const bool ok = WriteAll(fd, PointLine(index, point));
+  const int err = errno;
+  if (::close(fd) != 0 || !ok) {
+    return absl::UnavailableError(
+        absl::StrCat(path, ": cannot append: ", std::strerror(ok ? errno : err)));
   }
   return absl::OkStatus();
 }

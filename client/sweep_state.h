@@ -1,8 +1,10 @@
-// The state file of a `trimctl sweep` campaign (JSON): what the sweep is, and
-// per point its job, its starting controls and its result, so that a sweep
-// run again with the same state file carries on where it stopped. Written
-// atomically (temporary file, fsync, rename) after every change.
-// Format: docs/sweeps.md.
+// The state file of a `trimctl sweep` campaign: what the sweep is, and per
+// point its job, its starting controls and its result, so that a sweep run
+// again with the same state file carries on where it stopped. JSON lines: a
+// header (the sweep), then one line per change of a point, appended and
+// synced as it happens (the last line of a point wins), so each change costs
+// one line however many points the sweep has. Each run starts by rewriting
+// the file compacted (temporary file, fsync, rename). Format: docs/sweeps.md.
 #pragma once
 
 #include <map>
@@ -81,10 +83,14 @@ struct SweepState {
   std::vector<PointRecord> points;  // one per plan point, same order
 };
 
-// nullopt when the file does not exist; InvalidArgument naming the file when
-// it is not a sweep state file.
+// nullopt when the file does not exist; InvalidArgument naming the file (and
+// line) when it is not a sweep state file. A last line without its newline (a
+// write cut short) is ignored.
 absl::StatusOr<std::optional<SweepState>> LoadSweepState(const std::string& path);
+// Writes the whole state, compacted, atomically.
 absl::Status SaveSweepState(const std::string& path, const SweepState& state);
+// Appends point `index`'s record to a state file that SaveSweepState wrote.
+absl::Status AppendSweepPoint(const std::string& path, size_t index, const PointRecord& point);
 
 // Holds `path`.lock (flock, released when the process ends, even by a crash)
 // so that one sweep at a time runs on a state file. FailedPrecondition when

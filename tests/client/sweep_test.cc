@@ -208,9 +208,47 @@ TEST_F(SweepStateTest, MissingFileIsNoStateAndOthersAreErrors) {
   std::ofstream(dir_ + "/other.json") << "{\"a\": 1}";
   EXPECT_THAT(LoadSweepState(dir_ + "/other.json").status().message(),
               HasSubstr("other.json: not a sweep state file"));
-  std::ofstream(dir_ + "/cut.json") << "{\"format\": \"rotortrim-sweep/1\", \"sweep\": {";
+  std::ofstream(dir_ + "/cut.json") << "{\"format\": \"rotortrim-sweep/1\", \"sweep\": {\n";
   EXPECT_THAT(LoadSweepState(dir_ + "/cut.json").status().message(),
-              HasSubstr("cut.json: corrupt sweep state file"));
+              HasSubstr("cut.json:1: corrupt sweep state file"));
+}
+
+TEST_F(SweepStateTest, AppendedRecordsWinAndATornLastLineIsIgnored) {
+  SweepState st;
+  st.spec = Spec();
+  st.points.resize(3);
+  const std::string path = dir_ + "/s.json";
+  ASSERT_TRUE(SaveSweepState(path, st).ok());
+  PointRecord submitted;
+  submitted.state = PointState::kSubmitted;
+  submitted.job_id = "t1";
+  ASSERT_TRUE(AppendSweepPoint(path, 1, submitted).ok());
+  PointRecord finished = submitted;
+  finished.state = PointState::kFinished;
+  finished.status = "converged";
+  finished.controls = {{"main.theta0", 6.0}};
+  ASSERT_TRUE(AppendSweepPoint(path, 1, finished).ok());
+  ASSERT_TRUE(AppendSweepPoint(path, 2, submitted).ok());
+  // A crash in the middle of the next append.
+  std::ofstream(path, std::ios::app) << "{\"index\": 2, \"state\": \"fini";
+  absl::StatusOr<std::optional<SweepState>> back = LoadSweepState(path);
+  ASSERT_TRUE(back.ok()) << back.status();
+  const SweepState& b = **back;
+  ASSERT_EQ(b.points.size(), 3u);
+  EXPECT_EQ(b.points[0].state, PointState::kPending);
+  EXPECT_EQ(b.points[1].state, PointState::kFinished);
+  EXPECT_EQ(b.points[1].controls, finished.controls);
+  EXPECT_EQ(b.points[2].state, PointState::kSubmitted);
+  // Compaction keeps one line per point that is not pending.
+  ASSERT_TRUE(SaveSweepState(path, b).ok());
+  std::ifstream in(path);
+  int lines = 0;
+  for (std::string l; std::getline(in, l);) ++lines;
+  EXPECT_EQ(lines, 3);  // the header, points 1 and 2
+  // A point index outside the sweep is corruption, named with its line.
+  ASSERT_TRUE(AppendSweepPoint(path, 7, submitted).ok());
+  EXPECT_THAT(LoadSweepState(path).status().message(),
+              HasSubstr("s.json:4: corrupt sweep state file: point 7 of 3"));
 }
 
 TEST_F(SweepStateTest, OneSweepAtATimeHoldsTheStateFile) {

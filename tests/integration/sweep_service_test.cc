@@ -39,12 +39,39 @@ class SweepServiceTest : public ::testing::Test {
     args.insert(args.end(), extra.begin(), extra.end());
     return args;
   }
-  nlohmann::json State() const {
-    std::ifstream in(dir_ + "/state.json");
-    return nlohmann::json::parse(in);
+  // The state file (JSON lines: header, then point records, the last one of
+  // a point wins) as one object {"sweep": ..., "points": [...]}.
+  nlohmann::json State(const std::string& name = "state.json") const {
+    std::ifstream in(dir_ + "/" + name);
+    std::string line;
+    std::getline(in, line);
+    const nlohmann::json header = nlohmann::json::parse(line);
+    nlohmann::json state = {{"sweep", header["sweep"]}, {"points", nlohmann::json::array()}};
+    for (int i = 0; i < header["points"].get<int>(); ++i) {
+      state["points"].push_back({{"state", "pending"},
+                                 {"job_id", ""},
+                                 {"start", nlohmann::json::object()},
+                                 {"start_from", ""},
+                                 {"layer_starts", nlohmann::json::array()}});
+    }
+    while (std::getline(in, line)) {
+      const nlohmann::json p = nlohmann::json::parse(line);
+      state["points"][p["index"].get<int>()] = p;
+    }
+    return state;
   }
-  void WriteState(const nlohmann::json& j) const {
-    std::ofstream(dir_ + "/state.json") << j.dump(1);
+  // Writes `state` (as State returns it) back as a compacted state file.
+  void WriteState(const nlohmann::json& state) const {
+    std::ofstream out(dir_ + "/state.json");
+    const nlohmann::json header = {{"format", "rotortrim-sweep/1"},
+                                   {"sweep", state["sweep"]},
+                                   {"points", state["points"].size()}};
+    out << header.dump() << "\n";
+    for (size_t i = 0; i < state["points"].size(); ++i) {
+      nlohmann::json p = state["points"][i];
+      p["index"] = i;
+      out << p.dump() << "\n";
+    }
   }
 
   std::string dir_, case_path_;
@@ -239,8 +266,7 @@ TEST_F(SweepServiceTest, WarmLayersStartFromThePreviousPointsShiftAndJacobian) {
   const nlohmann::json warm = sweep("warm.json", false);
   const nlohmann::json cold = sweep("cold.json", true);
   ASSERT_EQ(warm.size(), 3u);
-  std::ifstream in(dir_ + "/warm.json");
-  const nlohmann::json state = nlohmann::json::parse(in);
+  const nlohmann::json state = State("warm.json");
   const nlohmann::json& starts = state["points"][1]["layer_starts"];
   ASSERT_EQ(starts.size(), 2u);
   EXPECT_TRUE(starts[0]["shift_deg"].empty());  // the first layer is seeded by init values
