@@ -61,6 +61,17 @@ std::string ControlsCompact(const v1::Evaluation& e) {
   return absl::StrJoin(parts, " ");
 }
 
+// "warning: ..." when some of a layer's unsteady evaluations ended at their
+// revolution cap before they were periodic; empty otherwise.
+std::string PeriodicityWarning(int layer, const v1::LayerSummary& l) {
+  if (l.not_periodic_evaluations() == 0) return "";
+  return absl::StrFormat(
+      "warning: layer %d (%s): %d of %d evaluations stopped at max_revolutions before they were "
+      "periodic (largest change between the last two revolutions %.2g): their loads carry that "
+      "error; raise max_revolutions",
+      layer + 1, l.model(), l.not_periodic_evaluations(), l.evaluations(), l.max_last_change());
+}
+
 }  // namespace
 
 std::string Table(const std::vector<std::string>& header,
@@ -130,7 +141,8 @@ nlohmann::ordered_json JobToJson(const v1::Job& job) {
                       {"converged", l.converged()},
                       {"termination", l.termination()},
                       {"message", l.message()},
-                      {"wall_seconds", l.wall_seconds()}});
+                      {"wall_seconds", l.wall_seconds()},
+                      {"not_periodic_evaluations", l.not_periodic_evaluations()}});
   }
   j["layers"] = layers;
   j["evaluations"] = job.evaluations();
@@ -192,6 +204,9 @@ std::string JobToTable(const v1::Job& job) {
   }
   out += Table({"layer", "model", "jacobian", "iterations", "evaluations", "converged", "wall_s"},
                rows);
+  for (int i = 0; i < job.layers_size(); ++i) {
+    if (const std::string w = PeriodicityWarning(i, job.layers(i)); !w.empty()) out += w + "\n";
+  }
   out += absl::StrCat("\nevaluations: ", job.evaluations(), " (", job.cache_hits(),
                       " reused from the store)\n");
   return out;
@@ -359,11 +374,15 @@ std::string EventLine(const v1::JobEvent& e, const v1::TrimRequest& request) {
     }
     case v1::JobEvent::KIND_LAYER_FINISHED: {
       const auto& l = e.layer_summary();
-      return absl::StrFormat(
+      std::string line = absl::StrFormat(
           "layer %d (%s, jacobian %s) %s: %d iterations, %d evaluations (%d for Jacobians), %.2f s",
           e.layer() + 1, l.model(), l.jacobian().empty() ? "fd" : l.jacobian(),
           l.converged() ? "converged" : "stopped", l.iterations(), l.evaluations(),
           l.jacobian_evaluations(), l.wall_seconds());
+      if (const std::string w = PeriodicityWarning(e.layer(), l); !w.empty()) {
+        absl::StrAppend(&line, "\n", w);
+      }
+      return line;
     }
     case v1::JobEvent::KIND_JOB_FINISHED:
       return absl::StrCat("job ", e.job_id(), " ", convert::JobStatusName(e.job().status()), ": ",

@@ -1,5 +1,6 @@
 #include "server/rpc/job_manager.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -508,6 +509,9 @@ void JobManager::Run(std::shared_ptr<JobState> state) {
     (void)store_->PutJob(s.job);
   }
 
+  // Per layer: evaluations whose time march ended before it was periodic.
+  std::vector<int> not_periodic(spec.layers.size(), 0);
+  std::vector<double> max_last_change(spec.layers.size(), 0.0);
   trim::LayerEvaluator evaluate = [&](int layer, int iteration,
                                       const std::vector<trim::PointRequest>& batch)
       -> absl::StatusOr<std::vector<trim::PointLoads>> {
@@ -539,6 +543,10 @@ void JobManager::Run(std::shared_ptr<JobState> state) {
     std::vector<trim::PointLoads> out;
     for (auto& r : latch->results) {
       if (!r.ok()) return r.status();
+      if (r->has_unsteady() && !r->unsteady().periodic()) {
+        ++not_periodic[layer];
+        max_last_change[layer] = std::max(max_last_change[layer], r->unsteady().last_change());
+      }
       trim::PointLoads p;
       p.total = convert::LoadsFromProto(r->loads());
       for (const v1::RotorLoads& rl : r->rotor_loads()) {
@@ -593,6 +601,8 @@ void JobManager::Run(std::shared_ptr<JobState> state) {
     ls.set_jacobian(trim::kLayerJacobianNames[static_cast<int>(lo.jacobian)]);
     ls.set_jacobian_evaluations(lo.newton.jacobian_evaluations);
     ls.set_termination(trim::TerminationName(lo.newton.termination));
+    ls.set_not_periodic_evaluations(not_periodic[layer]);
+    ls.set_max_last_change(max_last_change[layer]);
     // Where the layer ended and its last Jacobian, for warm starts of
     // neighbouring trims (trimctl sweep).
     for (Eigen::Index k = 0; k < lo.newton.x.size(); ++k) {

@@ -221,6 +221,33 @@ TEST_F(ServiceTest, TwoLayerTrimActuatorThenUnsteadyWithBroyden) {
   EXPECT_EQ(StopTrimd(), 0);
 }
 
+// Unsteady evaluations cut off by their revolution cap before they are
+// periodic are counted per layer and reported as a warning.
+TEST_F(ServiceTest, NotPeriodicUnsteadyEvaluationsAreCountedAndWarnedOf) {
+  std::string text = TwoLayerCase();
+  const std::string cap = "max_revolutions: 6";
+  const size_t at = text.find(cap);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, cap.size(), "max_revolutions: 1");  // one revolution: never periodic
+  const std::string path = dir_ + "/capped.yaml";
+  std::ofstream(path) << text;
+  const std::string addr = StartTrimd(2);
+  RunResult submit = RunCommand({kTrimctl, "--server", addr, "submit", path, "--watch"}, true);
+  const std::string id = submit.output.substr(0, submit.output.find('\n'));
+  EXPECT_NE(submit.output.find("warning: layer 2 (unsteady): "), std::string::npos)
+      << submit.output;
+  EXPECT_NE(submit.output.find("evaluations stopped at max_revolutions before they were periodic"),
+            std::string::npos);
+  RunResult show = RunCommand({kTrimctl, "--server", addr, "show", id, "--format", "json"});
+  const auto job = nlohmann::json::parse(show.output);
+  ASSERT_EQ(job["layers"].size(), 2u) << show.output;
+  EXPECT_EQ(job["layers"][0]["not_periodic_evaluations"], 0);  // the actuator
+  EXPECT_GT(job["layers"][1]["evaluations"].get<int>(), 0);
+  EXPECT_EQ(job["layers"][1]["not_periodic_evaluations"], job["layers"][1]["evaluations"]);
+  RunResult table = RunCommand({kTrimctl, "--server", addr, "show", id});
+  EXPECT_NE(table.output.find("warning: layer 2 (unsteady)"), std::string::npos) << table.output;
+}
+
 TEST_F(ServiceTest, SolveLocalPrintsJsonResult) {
   RunResult r = RunCommand({kTrimctl, "solve", case_path_, "--local", "--workers", "2", "--store",
                             dir_ + "/solve.sqlite", "--format", "json", "--quiet"});
