@@ -54,6 +54,7 @@ struct SweepCommand {
   int parallel = 4;  // chains followed at once
   std::string format = "table";
   bool quiet = false;
+  bool verbose = false;  // every point's Newton iterations too
   bool no_reuse = false;
   // --local: a private trimd with local MPI workers, as `solve --local`.
   bool local = false;

@@ -61,8 +61,8 @@ std::string ControlsCompact(const v1::Evaluation& e) {
   return absl::StrJoin(parts, " ");
 }
 
-// "warning: ..." when some of a layer's unsteady evaluations ended at their
-// revolution cap before they were periodic; empty otherwise.
+}  // namespace
+
 std::string PeriodicityWarning(int layer, const v1::LayerSummary& l) {
   if (l.not_periodic_evaluations() == 0) return "";
   return absl::StrFormat(
@@ -71,8 +71,6 @@ std::string PeriodicityWarning(int layer, const v1::LayerSummary& l) {
       "error; raise max_revolutions",
       layer + 1, l.model(), l.not_periodic_evaluations(), l.evaluations(), l.max_last_change());
 }
-
-}  // namespace
 
 std::string Table(const std::vector<std::string>& header,
                   const std::vector<std::vector<std::string>>& rows) {

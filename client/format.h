@@ -30,6 +30,10 @@ std::string Table(const std::vector<std::string>& header,
 // A CSV field, quoted when it holds a comma, a quote or a newline.
 std::string CsvField(const std::string& s);
 
+// "warning: layer L (model): ..." when some of a layer's unsteady evaluations
+// stopped at their revolution cap before they were periodic; empty otherwise.
+std::string PeriodicityWarning(int layer, const v1::LayerSummary& l);
+
 // One line describing an event for `trimctl watch` (empty: nothing to print).
 std::string EventLine(const v1::JobEvent& e, const v1::TrimRequest& request);
 

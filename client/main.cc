@@ -108,6 +108,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   sweep->add_option("--format", sw.format, "table | csv | json")->capture_default_str();
   sweep->add_flag("--quiet,-q", sw.quiet, "no progress on stderr");
+  sweep->add_flag("--verbose,-v", sw.verbose, "every point's Newton iterations on stderr too");
   sweep->add_flag("--no-reuse", sw.no_reuse, "compute every evaluation, even if already stored");
   sweep->add_flag("--local", sw.local, "start trimd and MPI workers on this machine");
   sweep->add_option("--workers", sw.workers, "--local: mpirun worker jobs")

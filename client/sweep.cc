@@ -19,6 +19,7 @@
 #include "absl/strings/str_join.h"
 #include "client/case_file.h"
 #include "client/commands.h"
+#include "client/format.h"
 #include "client/local_server.h"
 #include "client/sweep_plan.h"
 #include "client/sweep_report.h"
@@ -159,6 +160,12 @@ void RecordResult(const v1::Job& job, PointRecord* rec) {
                                       {l.jacobian_per_deg().begin(), l.jacobian_per_deg().end()}});
   }
   rec->last_layer_evaluations = job.layers_size() > 0 ? job.layers().rbegin()->evaluations() : 0;
+  rec->warnings.clear();
+  for (int k = 0; k < job.layers_size(); ++k) {
+    if (std::string w = PeriodicityWarning(k, job.layers(k)); !w.empty()) {
+      rec->warnings.push_back(std::move(w));
+    }
+  }
   rec->wall_seconds =
       job.finished_unix_us() > job.created_unix_us()
           ? static_cast<double>(job.finished_unix_us() - job.created_unix_us()) * 1e-6
@@ -242,7 +249,8 @@ void RunPoint(Run& run, int i) {
             (rec.start_from.empty() ? "the case" : rec.start_from));
   }
   v1::Job job;
-  const int rc = Follow(*run.stub, run.server, rec.job_id, true, &job);
+  const int rc =
+      Follow(*run.stub, run.server, rec.job_id, !run.options->verbose, &job, Prefix(run, i));
   if (rc == kUnreachable || rc == kBadInput || job.id().empty()) {
     run.abort_code = rc == kOk ? kNotConverged : rc;
     return;
@@ -260,6 +268,9 @@ void RunPoint(Run& run, int i) {
           absl::StrFormat("%s, %d iterations, %d evaluations (%d reused), %.2f s", rec.status,
                           rec.iterations, rec.evaluations, rec.cache_hits, rec.wall_seconds) +
           (rec.status == "converged" ? "" : ": " + rec.message));
+  if (!run.options->verbose) {  // verbose: already printed with the layer
+    for (const std::string& w : rec.warnings) run.Say(Prefix(run, i) + w);
+  }
 }
 
 // Builds and validates every point's request; prints the first error.

@@ -53,6 +53,7 @@ std::vector<std::vector<std::string>> Rows(const SweepPlan& plan, const SweepSta
     header->push_back("last_layer_evaluations");
     header->push_back("job");
     header->push_back("message");
+    header->push_back("warnings");
   } else {
     header->push_back("job");
   }
@@ -85,6 +86,7 @@ std::vector<std::vector<std::string>> Rows(const SweepPlan& plan, const SweepSta
       r.push_back(done ? absl::StrCat(p.last_layer_evaluations) : "");
       r.push_back(p.job_id);
       r.push_back(p.message);
+      r.push_back(absl::StrJoin(p.warnings, "; "));
     } else {
       r.push_back(p.job_id);
     }
@@ -103,8 +105,14 @@ std::string SweepToTable(const SweepPlan& plan, const SweepState& state) {
     finished += p.state == PointState::kFinished;
     converged += p.state == PointState::kFinished && p.status == "converged";
   }
-  return Table(header, rows) + absl::StrCat("\n", converged, " of ", state.points.size(),
-                                            " points converged (", finished, " finished)\n");
+  std::string out = Table(header, rows);
+  for (size_t i = 0; i < state.points.size(); ++i) {
+    for (const std::string& w : state.points[i].warnings) {
+      absl::StrAppend(&out, "point ", i, ": ", w, "\n");
+    }
+  }
+  return out + absl::StrCat("\n", converged, " of ", state.points.size(), " points converged (",
+                            finished, " finished)\n");
 }
 
 std::string SweepToCsv(const SweepPlan& plan, const SweepState& state) {
@@ -138,6 +146,7 @@ nlohmann::ordered_json SweepToJson(const SweepPlan& plan, const SweepState& stat
     j["start"] = start;
     if (p.state == PointState::kFinished) {
       j["message"] = p.message;
+      j["warnings"] = p.warnings;
       j["iterations"] = p.iterations;
       j["evaluations"] = p.evaluations;
       j["last_layer_evaluations"] = p.last_layer_evaluations;

@@ -105,6 +105,7 @@ Json PointToJson(const PointRecord& p) {
           Json{{"controls_deg", l.controls_deg}, {"jacobian_per_deg", l.jacobian_per_deg}});
     }
     j["layers"] = layers;
+    j["warnings"] = p.warnings;
   }
   return j;
 }
@@ -138,6 +139,7 @@ PointRecord PointFromJson(const Json& j) {
     p.cache_hits = j.at("cache_hits").get<int>();
     p.wall_seconds = j.at("wall_seconds").get<double>();
     p.last_layer_evaluations = j.at("last_layer_evaluations").get<int>();
+    p.warnings = j.at("warnings").get<std::vector<std::string>>();
     for (const Json& l : j.at("layers")) {
       p.layers.push_back(LayerResult{l.at("controls_deg").get<std::vector<double>>(),
                                      l.at("jacobian_per_deg").get<std::vector<double>>()});

@@ -71,8 +71,9 @@ struct PointRecord {
   int iterations = 0;                      // Newton iterations, all layers
   int evaluations = 0;
   int cache_hits = 0;
-  double wall_seconds = 0;          // job created -> finished, on trimd
-  std::vector<LayerResult> layers;  // layers run
+  double wall_seconds = 0;            // job created -> finished, on trimd
+  std::vector<LayerResult> layers;    // layers run
+  std::vector<std::string> warnings;  // e.g. unsteady evaluations that were not periodic
   // Of `evaluations`, those of the last layer (the expensive one in a
   // two-layer trim).
   int last_layer_evaluations = 0;

@@ -6,6 +6,8 @@
 #include <chrono>
 #include <iostream>
 
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
 #include "client/commands.h"
 #include "client/format.h"
 #include "proto/convert/case_convert.h"
@@ -51,14 +53,14 @@ bool BadFormat(const std::string& format, std::initializer_list<const char*> all
 }
 
 int Follow(v1::TrimCoordinator::Stub& stub, const std::string& server, const std::string& id,
-           bool quiet, v1::Job* final_job) {
+           bool quiet, v1::Job* final_job, const std::string& prefix) {
   grpc::ClientContext ctx;
   v1::WatchTrimRequest req;
   req.set_job_id(id);
   auto reader = stub.WatchTrim(&ctx, req);
   v1::JobEvent e;
   v1::TrimRequest request;
-  const bool tty = isatty(STDERR_FILENO);
+  const bool tty = prefix.empty() && isatty(STDERR_FILENO);
   bool bar_shown = false;
   int batch_dispatched = 0, batch_finished = 0;
   bool finished = false;
@@ -71,7 +73,7 @@ int Follow(v1::TrimCoordinator::Stub& stub, const std::string& server, const std
       case v1::JobEvent::KIND_SNAPSHOT:
         request = e.job().request();
         *final_job = e.job();
-        if (!quiet) {
+        if (!quiet && prefix.empty()) {
           std::cerr << "job " << id << " (" << request.case_().name()
                     << "): " << convert::JobStatusName(e.job().status()) << "\n";
         }
@@ -92,7 +94,14 @@ int Follow(v1::TrimCoordinator::Stub& stub, const std::string& server, const std
     if (e.kind() == v1::JobEvent::KIND_ITERATION_FINISHED) batch_dispatched = batch_finished = 0;
     if (quiet) continue;
     const std::string line = EventLine(e, request);
-    if (!line.empty()) {
+    if (!line.empty() && !prefix.empty()) {
+      if (e.kind() == v1::JobEvent::KIND_JOB_FINISHED) continue;  // the caller says how it ended
+      std::string out;
+      for (const absl::string_view l : absl::StrSplit(line, '\n')) {
+        absl::StrAppend(&out, prefix, l, "\n");
+      }
+      std::cerr << out;
+    } else if (!line.empty()) {
       clear_bar();
       std::cerr << line << "\n";
     } else if (tty && (e.kind() == v1::JobEvent::KIND_EVALUATION_DISPATCHED ||

@@ -29,8 +29,10 @@ bool BadFormat(const std::string& format, std::initializer_list<const char*> all
 
 // Follows job `id` until it finishes: progress lines on stderr unless `quiet`,
 // the final job (with its history) in `final_job`. Returns the exit code:
-// StatusExit of the job, or RpcError's code when the stream fails.
+// StatusExit of the job, or RpcError's code when the stream fails. With a
+// `prefix` (several jobs followed at once) every progress line starts with
+// it, and there is no progress bar.
 int Follow(v1::TrimCoordinator::Stub& stub, const std::string& server, const std::string& id,
-           bool quiet, v1::Job* final_job);
+           bool quiet, v1::Job* final_job, const std::string& prefix = "");
 
 }  // namespace rotortrim::client

@@ -167,6 +167,7 @@ TEST_F(SweepStateTest, RoundTripsEveryField) {
   p.evaluations = 13;
   p.cache_hits = 4;
   p.wall_seconds = 1.5;
+  p.warnings = {"warning: layer 2 (unsteady): 1 of 4 evaluations stopped"};
   st.points[1].state = PointState::kSubmitted;
   st.points[1].job_id = "t2";
   const std::string path = dir_ + "/s.json";
@@ -185,6 +186,7 @@ TEST_F(SweepStateTest, RoundTripsEveryField) {
   EXPECT_EQ(b.points[0].loads, p.loads);
   EXPECT_EQ(b.points[0].evaluations, 13);
   EXPECT_EQ(b.points[0].cache_hits, 4);
+  EXPECT_EQ(b.points[0].warnings, p.warnings);
   EXPECT_EQ(b.points[1].state, PointState::kSubmitted);
   EXPECT_EQ(b.points[1].job_id, "t2");
 
@@ -198,6 +200,9 @@ TEST_F(SweepStateTest, RoundTripsEveryField) {
   EXPECT_THAT(csv, HasSubstr("0,0.1,converged,3,13,4,6.25,-1.5,,0.0065,"));
   EXPECT_THAT(csv, HasSubstr("1,0.2,submitted,"));
   EXPECT_THAT(SweepToTable(plan, b), HasSubstr("1 of 2 points converged (1 finished)"));
+  EXPECT_THAT(SweepToTable(plan, b),
+              HasSubstr("point 0: warning: layer 2 (unsteady): 1 of 4 evaluations stopped\n"));
+  EXPECT_THAT(csv, HasSubstr(",warning: layer 2 (unsteady): 1 of 4 evaluations stopped\n"));
   EXPECT_EQ(SweepToJson(plan, b)[0]["start_from"], "point 3");
 }
 
