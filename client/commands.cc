@@ -218,6 +218,7 @@ int CmdSolve(const SolveOptions& o) {
   lo.store = o.store;
   lo.workers = o.workers;
   lo.ranks = o.ranks;
+  if (o.quiet) lo.log = o.store + ".trimd.log";  // quiet: trimd's own lines go there
   const auto t0 = std::chrono::steady_clock::now();
   absl::StatusOr<std::string> address = server.Start(lo);
   if (!address.ok()) {

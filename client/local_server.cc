@@ -1,5 +1,6 @@
 #include "client/local_server.h"
 
+#include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -71,6 +72,10 @@ absl::StatusOr<std::string> LocalServer::Start(const LocalServerOptions& o) {
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_adddup2(&fa, pipe_fd[1], STDOUT_FILENO);
+  if (!o.log.empty()) {
+    posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, o.log.c_str(),
+                                     O_WRONLY | O_CREAT | O_APPEND, 0644);
+  }
   posix_spawn_file_actions_addclose(&fa, pipe_fd[0]);
   posix_spawn_file_actions_addclose(&fa, pipe_fd[1]);
   posix_spawnattr_t attr;

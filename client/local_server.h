@@ -17,6 +17,7 @@ struct LocalServerOptions {
   std::string store;  // SQLite store file
   int workers = 2;    // mpirun jobs
   int ranks = 1;      // ranks per job
+  std::string log;    // trimd's (and its workers') stderr goes here; empty: trimctl's stderr
 };
 
 class LocalServer {

@@ -71,7 +71,8 @@ int main(int argc, char** argv) {
   solve->add_option("--store", so.store, "SQLite store file")->capture_default_str();
   solve->add_option("--format", so.format, "table | json")->capture_default_str();
   solve->add_option("--trimd", so.trimd, "trimd binary (default: beside trimctl)");
-  solve->add_flag("--quiet,-q", so.quiet, "no progress on stderr");
+  solve->add_flag("--quiet,-q", so.quiet,
+                  "no progress on stderr (--local: trimd's lines go to STORE.trimd.log)");
   solve->add_flag("--no-reuse", so.no_reuse, "compute every evaluation, even if already stored");
 
   SweepCommand sw;
@@ -107,7 +108,8 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   sweep->add_option("--format", sw.format, "table | csv | json")->capture_default_str();
-  sweep->add_flag("--quiet,-q", sw.quiet, "no progress on stderr");
+  sweep->add_flag("--quiet,-q", sw.quiet,
+                  "no progress on stderr (--local: trimd's lines go to STORE.trimd.log)");
   sweep->add_flag("--verbose,-v", sw.verbose, "every point's Newton iterations on stderr too");
   sweep->add_flag("--no-reuse", sw.no_reuse, "compute every evaluation, even if already stored");
   sweep->add_flag("--local", sw.local, "start trimd and MPI workers on this machine");

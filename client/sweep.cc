@@ -493,6 +493,7 @@ int CmdSweep(const GlobalOptions& g, const SweepCommand& command) {
       lo.store = o.store;
       lo.workers = o.workers;
       lo.ranks = o.ranks;
+      if (o.quiet) lo.log = o.store + ".trimd.log";  // quiet: trimd's own lines go there
       absl::StatusOr<std::string> address = local.Start(lo);
       if (!address.ok()) {
         std::cerr << "trimctl: " << address.status().message() << "\n";
