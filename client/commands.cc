@@ -213,12 +213,7 @@ int CmdSolve(const SolveOptions& o) {
   req.set_source(o.case_path);
   req.set_no_reuse(o.no_reuse);
   LocalServer server;
-  LocalServerOptions lo;
-  lo.trimd = o.trimd.empty() ? SelfDir() + "/trimd" : o.trimd;
-  lo.store = o.store;
-  lo.workers = o.workers;
-  lo.ranks = o.ranks;
-  if (o.quiet) lo.log = o.store + ".trimd.log";  // quiet: trimd's own lines go there
+  const LocalServerOptions lo = LocalOptions(o.trimd, o.store, o.workers, o.ranks, o.quiet);
   const auto t0 = std::chrono::steady_clock::now();
   absl::StatusOr<std::string> address = server.Start(lo);
   if (!address.ok()) {

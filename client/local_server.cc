@@ -51,6 +51,17 @@ std::string SelfDir() {
   return ec ? std::string(".") : p.parent_path().string();
 }
 
+LocalServerOptions LocalOptions(const std::string& trimd, const std::string& store, int workers,
+                                int ranks, bool quiet) {
+  LocalServerOptions lo;
+  lo.trimd = trimd.empty() ? SelfDir() + "/trimd" : trimd;
+  lo.store = store;
+  lo.workers = workers;
+  lo.ranks = ranks;
+  if (quiet) lo.log = store + ".trimd.log";
+  return lo;
+}
+
 absl::StatusOr<std::string> LocalServer::Start(const LocalServerOptions& o) {
   if (access(o.trimd.c_str(), X_OK) != 0) {
     return absl::NotFoundError(absl::StrCat("trimd not found at ", o.trimd));

@@ -32,6 +32,12 @@ class LocalServer {
   pid_t pid_ = -1;
 };
 
+// The options of `trimctl solve --local` / `sweep --local`: `trimd` (empty:
+// the trimd beside trimctl), and with `quiet` trimd's stderr to
+// STORE.trimd.log.
+LocalServerOptions LocalOptions(const std::string& trimd, const std::string& store, int workers,
+                                int ranks, bool quiet);
+
 // Blocks SIGINT, SIGTERM and SIGHUP in the calling thread and handles them
 // on a thread of its own: the running LocalServer, if any, is stopped (trimd
 // stops its MPI workers), then the process exits with 128 + the signal. Call

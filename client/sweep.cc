@@ -488,12 +488,7 @@ int CmdSweep(const GlobalOptions& g, const SweepCommand& command) {
                 << " to run" << (o.state.empty() ? "" : ", state " + o.state) << "\n";
     }
     if (o.local) {
-      LocalServerOptions lo;
-      lo.trimd = o.trimd.empty() ? SelfDir() + "/trimd" : o.trimd;
-      lo.store = o.store;
-      lo.workers = o.workers;
-      lo.ranks = o.ranks;
-      if (o.quiet) lo.log = o.store + ".trimd.log";  // quiet: trimd's own lines go there
+      const LocalServerOptions lo = LocalOptions(o.trimd, o.store, o.workers, o.ranks, o.quiet);
       absl::StatusOr<std::string> address = local.Start(lo);
       if (!address.ok()) {
         std::cerr << "trimctl: " << address.status().message() << "\n";
