@@ -1132,8 +1132,7 @@ absl::StatusOr<TrimRequest> ParseCaseText(const std::string& text, const std::st
   }
 }
 
-absl::StatusOr<TrimRequest> ParseCaseFile(const std::string& path,
-                                          const std::vector<CaseOverride>& overrides) {
+absl::StatusOr<std::string> ReadCaseFile(const std::string& path) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (f == nullptr) {
     return absl::NotFoundError(absl::StrCat(path, ": cannot read: ", std::strerror(errno)));
@@ -1146,7 +1145,14 @@ absl::StatusOr<TrimRequest> ParseCaseFile(const std::string& path,
   const int err = errno;
   std::fclose(f);
   if (failed) return absl::NotFoundError(absl::StrCat(path, ": cannot read: ", std::strerror(err)));
-  return ParseCaseText(text, path, overrides);
+  return text;
+}
+
+absl::StatusOr<TrimRequest> ParseCaseFile(const std::string& path,
+                                          const std::vector<CaseOverride>& overrides) {
+  absl::StatusOr<std::string> text = ReadCaseFile(path);
+  if (!text.ok()) return text.status();
+  return ParseCaseText(*text, path, overrides);
 }
 
 }  // namespace rotortrim::client

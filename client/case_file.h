@@ -41,6 +41,9 @@ struct CaseOverride {
   std::string origin;  // e.g. "--vary flight.advance_ratio=0.35"
 };
 
+// The bytes of the case file at `path`; NotFound "PATH: cannot read: <reason>".
+absl::StatusOr<std::string> ReadCaseFile(const std::string& path);
+
 // Reads and parses the case file at `path`. Relative C81 airfoil paths are
 // resolved against the directory of `path`; TrimRequest.source = `path`.
 absl::StatusOr<rotortrim::v1::TrimRequest> ParseCaseFile(

@@ -7,11 +7,10 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "client/format.h"
+#include "server/trim/trim_spec.h"
 
 namespace rotortrim::client {
 namespace {
-
-constexpr const char* kLoadNames[6] = {"CFX", "CFY", "CFZ", "CMX", "CMY", "CMZ"};
 
 // Free-control names over all finished points, in first-seen order.
 std::vector<std::string> ControlNames(const SweepState& state) {
@@ -49,7 +48,7 @@ std::vector<std::vector<std::string>> Rows(const SweepPlan& plan, const SweepSta
   for (const char* h : {"status", "iterations", "evaluations", "reused"}) header->push_back(h);
   for (const std::string& c : controls) header->push_back(c + "_deg");
   if (precise) {
-    for (const char* l : kLoadNames) header->push_back(l);
+    for (const char* l : trim::kLoadNames) header->push_back(l);
     header->push_back("last_layer_evaluations");
     header->push_back("job");
     header->push_back("message");
@@ -79,7 +78,7 @@ std::vector<std::vector<std::string>> Rows(const SweepPlan& plan, const SweepSta
       }
     }
     if (precise) {
-      for (const char* l : kLoadNames) {
+      for (const char* l : trim::kLoadNames) {
         const auto it = p.loads.find(l);
         r.push_back(it == p.loads.end() ? "" : absl::StrFormat("%.10g", it->second));
       }
@@ -156,7 +155,7 @@ nlohmann::ordered_json SweepToJson(const SweepPlan& plan, const SweepState& stat
       for (const auto& [name, v] : p.controls) controls[name] = v;
       j["controls"] = controls;
       nlohmann::ordered_json loads = nlohmann::ordered_json::object();
-      for (const char* l : kLoadNames) {
+      for (const char* l : trim::kLoadNames) {
         if (const auto it = p.loads.find(l); it != p.loads.end()) loads[l] = it->second;
       }
       j["loads"] = loads;
