@@ -3,15 +3,11 @@
 // (sweep_state.h) are pure; this file submits the points to trimd, follows
 // them and records each result as it arrives. docs/sweeps.md.
 #include <atomic>
-#include <cerrno>
 #include <chrono>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <mutex>
 #include <set>
-#include <sstream>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
@@ -26,6 +22,7 @@
 #include "client/sweep_state.h"
 #include "client/trimd_client.h"
 #include "proto/convert/case_convert.h"
+#include "server/trim/trim_spec.h"
 
 namespace rotortrim::client {
 namespace {
@@ -147,9 +144,8 @@ void RecordResult(const v1::Job& job, PointRecord* rec) {
     if (!c.frozen()) rec->controls[c.name()] = c.value_deg();
   }
   const auto loads = convert::LoadsFromProto(job.loads());
-  const char* names[6] = {"CFX", "CFY", "CFZ", "CMX", "CMY", "CMZ"};
   rec->loads.clear();
-  for (int k = 0; k < 6; ++k) rec->loads[names[k]] = loads[k];
+  for (int k = 0; k < 6; ++k) rec->loads[trim::kLoadNames[k]] = loads[k];
   rec->iterations = 0;
   for (const auto& l : job.layers()) rec->iterations += l.iterations();
   rec->evaluations = job.evaluations();
@@ -332,6 +328,23 @@ int CmdSweep(const GlobalOptions& g, const SweepCommand& command) {
     std::cerr << "trimctl: sweep --report: give the --state file to report on\n";
     return kBadInput;
   }
+  // The state file, read once, under its lock unless only reported on.
+  SweepStateLock lock;
+  std::optional<SweepState> existing;
+  if (!o.state.empty()) {
+    if (!o.report) {
+      if (absl::Status s = lock.Acquire(o.state); !s.ok()) {
+        std::cerr << "trimctl: " << s.message() << "\n";
+        return kBadInput;
+      }
+    }
+    absl::StatusOr<std::optional<SweepState>> loaded = LoadSweepState(o.state);
+    if (!loaded.ok()) {
+      std::cerr << "trimctl: " << loaded.status().message() << "\n";
+      return kBadInput;
+    }
+    existing = std::move(*loaded);
+  }
   SweepOptions so;
   std::vector<std::pair<std::string, std::string>> sets;
   if (o.case_path.empty() != o.vary.empty()) {
@@ -350,16 +363,11 @@ int CmdSweep(const GlobalOptions& g, const SweepCommand& command) {
                 << o.state << " keeps the settings it was started with\n";
       return kBadInput;
     }
-    absl::StatusOr<std::optional<SweepState>> loaded = LoadSweepState(o.state);
-    if (!loaded.ok()) {
-      std::cerr << "trimctl: " << loaded.status().message() << "\n";
-      return kBadInput;
-    }
-    if (!loaded->has_value()) {
+    if (!existing) {
       std::cerr << "trimctl: " << o.state << ": no such sweep state file\n";
       return kBadInput;
     }
-    const SweepSpec& spec = (*loaded)->spec;
+    const SweepSpec& spec = existing->spec;
     o.case_path = spec.case_path;
     o.zip = spec.zip;
     o.continuation = spec.continuation;
@@ -399,17 +407,12 @@ int CmdSweep(const GlobalOptions& g, const SweepCommand& command) {
     std::cerr << "trimctl: " << plan.status().message() << "\n";
     return kBadInput;
   }
-  std::string text;
-  {
-    std::ifstream in(o.case_path, std::ios::binary);
-    if (!in) {
-      std::cerr << o.case_path << ": cannot read: " << std::strerror(errno) << "\n";
-      return kBadInput;
-    }
-    std::stringstream ss;
-    ss << in.rdbuf();
-    text = ss.str();
+  absl::StatusOr<std::string> case_text = ReadCaseFile(o.case_path);
+  if (!case_text.ok()) {
+    std::cerr << case_text.status().message() << "\n";
+    return kBadInput;
   }
+  const std::string& text = *case_text;
   Run run;
   run.options = &o;
   run.plan = &*plan;
@@ -427,32 +430,21 @@ int CmdSweep(const GlobalOptions& g, const SweepCommand& command) {
   spec.warm_layers = o.warm_layers;
   run.state.spec = spec;
   run.state.points.resize(plan->points.size());
-  SweepStateLock lock;
   if (!o.state.empty()) {
-    if (!o.report) {
-      if (absl::Status s = lock.Acquire(o.state); !s.ok()) {
-        std::cerr << "trimctl: " << s.message() << "\n";
-        return kBadInput;
-      }
-    }
-    absl::StatusOr<std::optional<SweepState>> loaded = LoadSweepState(o.state);
-    if (!loaded.ok()) {
-      std::cerr << "trimctl: " << loaded.status().message() << "\n";
-      return kBadInput;
-    }
-    if (loaded->has_value()) {
-      if (const std::string diff = SpecDifference((*loaded)->spec, spec); !diff.empty()) {
+    const bool found = existing.has_value();
+    if (found) {
+      if (const std::string diff = SpecDifference(existing->spec, spec); !diff.empty()) {
         std::cerr << "trimctl: " << o.state << " holds another sweep (" << diff
                   << "); give another --state, or remove the file to start over\n";
         return kBadInput;
       }
-      if ((*loaded)->points.size() != plan->points.size()) {
+      if (existing->points.size() != plan->points.size()) {
         std::cerr << "trimctl: " << o.state
-                  << ": corrupt sweep state file: " << (*loaded)->points.size()
+                  << ": corrupt sweep state file: " << existing->points.size()
                   << " points, the sweep has " << plan->points.size() << "\n";
         return kBadInput;
       }
-      run.state = std::move(**loaded);
+      run.state = std::move(*existing);
       if (o.retry && !o.report) {
         // Points that ended without converging (cancelled, failed, not
         // converged) run again from a fresh start; what the store has of
@@ -463,7 +455,7 @@ int CmdSweep(const GlobalOptions& g, const SweepCommand& command) {
       }
     }
     if (o.report) {
-      if (!loaded->has_value()) {
+      if (!found) {
         std::cerr << "trimctl: " << o.state << ": no such sweep state file\n";
         return kBadInput;
       }
