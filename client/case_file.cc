@@ -20,6 +20,7 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "proto/convert/case_convert.h"
 
 namespace rotortrim::client {
 namespace {
@@ -118,6 +119,8 @@ class Parser {
       : file_(std::move(display_name)), base_dir_(std::move(base_dir)) {}
 
   TrimRequest Parse(const std::string& text, const std::vector<CaseOverride>& overrides);
+  // One layer from its keys' YAML texts (ParseLayerKeys).
+  v1::Layer ParseOneLayer(const std::map<std::string, std::string>& keys);
 
   [[noreturn]] void Fail(const YAML::Node& at, const std::string& path,
                          const std::string& message) const {
@@ -179,6 +182,7 @@ class Parser {
   void ParseTargets(const MapView& top, TrimRequest* request);
   void ParseTolerance(const MapView& top, TrimRequest* request);
   void ParseLayer(const YAML::Node& n, const std::string& path, int index, v1::Layer* layer);
+  void ParseExternal(const MapView& m, v1::ExternalSettings* external);
   // Replaces the value at o.key in the document (see CaseOverride).
   void ApplyOverride(YAML::Node root, const CaseOverride& o);
 
@@ -792,6 +796,26 @@ void Parser::ParseTolerance(const MapView& top, TrimRequest* request) {
   }
 }
 
+void Parser::ParseExternal(const MapView& m, v1::ExternalSettings* external) {
+  const Entry solver = m.Require("solver");
+  const std::string name = String(solver.value, m.PathOf("solver"));
+  if (!convert::IsExternalSolverName(name)) {
+    Fail(solver.value, m.PathOf("solver"),
+         absl::StrCat("'", name, "' is not a solver name (1-64 letters, digits, '_', '-', '.')"));
+  }
+  external->set_solver(name);
+  if (const std::optional<Entry> e = m.Get("settings")) {
+    const MapView sm = AnyMap(e->value, m.PathOf("settings"));
+    for (const auto& [key, entry] : sm.entries()) {
+      if (!entry.value.IsScalar()) {
+        Fail(entry.value, sm.PathOf(key),
+             absl::StrCat("expected a text, number or true/false, got ", Describe(entry.value)));
+      }
+      (*external->mutable_settings())[key] = entry.value.Scalar();
+    }
+  }
+}
+
 void Parser::ParseLayer(const YAML::Node& n, const std::string& path, int index, v1::Layer* layer) {
   const MapView m = Map(n, path,
                         {"model",
@@ -815,14 +839,32 @@ void Parser::ParseLayer(const YAML::Node& n, const std::string& path, int index,
                          "histories",
                          "interference",
                          "wake",
-                         "tip_loss"});
+                         "tip_loss",
+                         "solver",
+                         "settings",
+                         "deadline"});
   const Entry model_entry = m.Require("model");
   const std::string model = String(model_entry.value, m.PathOf("model"));
-  if (model != "actuator" && model != "unsteady" && model != "analytic") {
+  if (model != "actuator" && model != "unsteady" && model != "external" && model != "analytic") {
     Fail(model_entry.value, m.PathOf("model"),
-         absl::StrCat("unknown model '", model, "' (known: actuator, unsteady, analytic)"));
+         absl::StrCat("unknown model '", model,
+                      "' (known: actuator, unsteady, external, analytic)"));
   }
   layer->set_model(model);
+  if (model == "external") {
+    ParseExternal(m, layer->mutable_external());
+  } else {
+    for (const char* key : {"solver", "settings"}) {
+      if (const std::optional<Entry> e = m.Get(key)) {
+        Fail(e->key, m.PathOf(key),
+             absl::StrCat("not a setting of the ", model, " model (", key,
+                          " is an external-solver setting)"));
+      }
+    }
+  }
+  if (const std::optional<Entry> e = m.Get("deadline")) {
+    layer->set_deadline_s(Positive(*e, m.PathOf("deadline")));
+  }
   static constexpr const char* kActuatorKeys[] = {
       "inflow", "radial", "azimuthal", "sectional_loads", "interference", "wake", "tip_loss"};
   static constexpr const char* kUnsteadyKeys[] = {
@@ -1112,7 +1154,35 @@ TrimRequest Parser::Parse(const std::string& text, const std::vector<CaseOverrid
   return request;
 }
 
+v1::Layer Parser::ParseOneLayer(const std::map<std::string, std::string>& keys) {
+  YAML::Node node(YAML::NodeType::Map);
+  for (const auto& [key, value] : keys) {
+    YAML::Node v;
+    try {
+      v = YAML::Load(value);
+    } catch (const YAML::ParserException& ex) {
+      FailAtLine(1, key, absl::StrCat("malformed YAML: ", ex.msg));
+    }
+    node[key] = v;
+  }
+  v1::Layer layer;
+  ParseLayer(node, "", 1, &layer);
+  return layer;
+}
+
 }  // namespace
+
+absl::StatusOr<v1::Layer> ParseLayerKeys(const std::map<std::string, std::string>& keys,
+                                         const std::string& display_name) {
+  Parser parser(display_name, fs::current_path());
+  try {
+    return parser.ParseOneLayer(keys);
+  } catch (const CaseError& e) {
+    return absl::InvalidArgumentError(e.message);
+  } catch (const YAML::Exception& e) {
+    return absl::InvalidArgumentError(absl::StrCat(display_name, ": malformed YAML: ", e.msg));
+  }
+}
 
 absl::StatusOr<TrimRequest> ParseCaseText(const std::string& text, const std::string& display_name,
                                           const std::vector<CaseOverride>& overrides) {

@@ -4,4 +4,5 @@ add_library(rotortrim_casefile STATIC ${CMAKE_CURRENT_LIST_DIR}/case_file.cc)
 target_include_directories(rotortrim_casefile PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rotortrim_casefile
   PUBLIC rotortrim_proto absl::status absl::statusor
+  PRIVATE rotortrim_convert
   PRIVATE yaml-cpp absl::strings)

@@ -19,6 +19,7 @@
 //  - NotFound "FILE: cannot read: <strerror>" when the file cannot be read.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -55,5 +56,12 @@ absl::StatusOr<rotortrim::v1::TrimRequest> ParseCaseFile(
 absl::StatusOr<rotortrim::v1::TrimRequest> ParseCaseText(
     const std::string& text, const std::string& display_name,
     const std::vector<CaseOverride>& overrides = {});
+
+// One layer of a case file from its keys, each value a YAML text as it would
+// follow "KEY:" in the file (e.g. {"model": "actuator", "inflow": "linear"}):
+// how `trim-eval` reads the built-in model it runs from an external layer's
+// settings. Errors "DISPLAY_NAME:1: KEY: message".
+absl::StatusOr<rotortrim::v1::Layer> ParseLayerKeys(const std::map<std::string, std::string>& keys,
+                                                    const std::string& display_name);
 
 }  // namespace rotortrim::client

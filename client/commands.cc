@@ -213,7 +213,8 @@ int CmdSolve(const SolveOptions& o) {
   req.set_source(o.case_path);
   req.set_no_reuse(o.no_reuse);
   LocalServer server;
-  const LocalServerOptions lo = LocalOptions(o.trimd, o.store, o.workers, o.ranks, o.quiet);
+  const LocalServerOptions lo =
+      LocalOptions(o.trimd, o.store, o.workers, o.ranks, o.quiet, o.external);
   const auto t0 = std::chrono::steady_clock::now();
   absl::StatusOr<std::string> address = server.Start(lo);
   if (!address.ok()) {

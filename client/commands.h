@@ -33,6 +33,7 @@ struct SolveOptions {
   std::string trimd;  // empty: beside trimctl
   bool quiet = false;
   bool no_reuse = false;
+  std::vector<std::string> external;  // NAME=COMMAND external solvers of the local workers
 };
 int CmdSolve(const SolveOptions& o);
 
@@ -62,6 +63,7 @@ struct SweepCommand {
   int ranks = 1;
   std::string store = "rotortrim.sqlite";
   std::string trimd;
+  std::vector<std::string> external;  // --local: NAME=COMMAND external solvers
 };
 int CmdSweep(const GlobalOptions& g, const SweepCommand& o);
 

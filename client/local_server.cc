@@ -15,6 +15,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/strip.h"
+#include "proto/convert/case_convert.h"
 
 extern char** environ;
 
@@ -52,14 +53,26 @@ std::string SelfDir() {
 }
 
 LocalServerOptions LocalOptions(const std::string& trimd, const std::string& store, int workers,
-                                int ranks, bool quiet) {
+                                int ranks, bool quiet, const std::vector<std::string>& external) {
   LocalServerOptions lo;
+  lo.external = external;
   lo.trimd = trimd.empty() ? SelfDir() + "/trimd" : trimd;
   lo.store = store;
   lo.workers = workers;
   lo.ranks = ranks;
   if (quiet) lo.log = store + ".trimd.log";
   return lo;
+}
+
+std::string CheckExternalFlag(const std::string& value) {
+  const size_t eq = value.find('=');
+  if (eq == std::string::npos) return "expected NAME=COMMAND";
+  if (!convert::IsExternalSolverName(value.substr(0, eq))) {
+    return "'" + value.substr(0, eq) +
+           "' is not a solver name (1-64 letters, digits, '_', '-', '.')";
+  }
+  if (value.find_first_not_of(" \t", eq + 1) == std::string::npos) return "the command is empty";
+  return "";
 }
 
 absl::StatusOr<std::string> LocalServer::Start(const LocalServerOptions& o) {
@@ -77,6 +90,10 @@ absl::StatusOr<std::string> LocalServer::Start(const LocalServerOptions& o) {
                                    absl::StrCat(o.workers),
                                    "--worker-ranks",
                                    absl::StrCat(o.ranks)};
+  for (const std::string& x : o.external) {
+    args.push_back("--worker-external");
+    args.push_back(x);
+  }
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

@@ -7,6 +7,7 @@
 
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include "absl/status/statusor.h"
 
@@ -18,6 +19,7 @@ struct LocalServerOptions {
   int workers = 2;    // mpirun jobs
   int ranks = 1;      // ranks per job
   std::string log;    // trimd's (and its workers') stderr goes here; empty: trimctl's stderr
+  std::vector<std::string> external;  // NAME=COMMAND external solvers of the workers
 };
 
 class LocalServer {
@@ -36,7 +38,11 @@ class LocalServer {
 // the trimd beside trimctl), and with `quiet` trimd's stderr to
 // STORE.trimd.log.
 LocalServerOptions LocalOptions(const std::string& trimd, const std::string& store, int workers,
-                                int ranks, bool quiet);
+                                int ranks, bool quiet, const std::vector<std::string>& external);
+
+// CLI11 check of an --external NAME=COMMAND value: "" if well formed, else
+// what is wrong (docs/external_solvers.md).
+std::string CheckExternalFlag(const std::string& value);
 
 // Blocks SIGINT, SIGTERM and SIGHUP in the calling thread and handles them
 // on a thread of its own: the running LocalServer, if any, is stopped (trimd

@@ -74,6 +74,14 @@ int main(int argc, char** argv) {
   solve->add_flag("--quiet,-q", so.quiet,
                   "no progress on stderr (--local: trimd's lines go to STORE.trimd.log)");
   solve->add_flag("--no-reuse", so.no_reuse, "compute every evaluation, even if already stored");
+  solve
+      ->add_option("--external", so.external,
+                   "give the local workers an external solver NAME=COMMAND (repeatable; "
+                   "docs/external_solvers.md)")
+      ->expected(1)
+      ->allow_extra_args(false)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->check(CLI::Validator(CheckExternalFlag, "NAME=COMMAND"));
 
   SweepCommand sw;
   bool no_continuation = false;
@@ -113,6 +121,14 @@ int main(int argc, char** argv) {
   sweep->add_flag("--verbose,-v", sw.verbose, "every point's Newton iterations on stderr too");
   sweep->add_flag("--no-reuse", sw.no_reuse, "compute every evaluation, even if already stored");
   sweep->add_flag("--local", sw.local, "start trimd and MPI workers on this machine");
+  sweep
+      ->add_option("--external", sw.external,
+                   "--local: give the workers an external solver NAME=COMMAND (repeatable)")
+      ->expected(1)
+      ->allow_extra_args(false)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->check(CLI::Validator(CheckExternalFlag, "NAME=COMMAND"))
+      ->needs("--local");
   sweep->add_option("--workers", sw.workers, "--local: mpirun worker jobs")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

@@ -480,7 +480,8 @@ int CmdSweep(const GlobalOptions& g, const SweepCommand& command) {
                 << " to run" << (o.state.empty() ? "" : ", state " + o.state) << "\n";
     }
     if (o.local) {
-      const LocalServerOptions lo = LocalOptions(o.trimd, o.store, o.workers, o.ranks, o.quiet);
+      const LocalServerOptions lo =
+          LocalOptions(o.trimd, o.store, o.workers, o.ranks, o.quiet, o.external);
       absl::StatusOr<std::string> address = local.Start(lo);
       if (!address.ok()) {
         std::cerr << "trimctl: " << address.status().message() << "\n";

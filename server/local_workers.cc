@@ -54,6 +54,10 @@ absl::Status LocalWorkers::Start(const LocalWorkerOptions& o) {
                                      "--name",
                                      absl::StrCat("local-", k),
                                      "--exit-on-disconnect"};
+    for (const std::string& x : o.external) {
+      args.push_back("--external");
+      args.push_back(x);
+    }
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);

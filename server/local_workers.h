@@ -18,6 +18,8 @@ struct LocalWorkerOptions {
   std::string coordinator;    // HOST:PORT the workers dial
   std::string worker_binary;  // path of trim-worker
   std::string mpirun = "mpirun";
+  // `--external NAME=COMMAND` of each worker (docs/external_solvers.md).
+  std::vector<std::string> external;
 };
 
 class LocalWorkers {

@@ -30,6 +30,12 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--worker-binary", worker_binary, "trim-worker path (default: beside trimd)");
   app.add_option("--mpirun", mpirun, "mpirun command for local workers");
+  std::vector<std::string> worker_external;
+  app.add_option("--worker-external", worker_external,
+                 "an external solver NAME=COMMAND of the local workers (repeatable; "
+                 "docs/external_solvers.md)")
+      ->expected(1)
+      ->allow_extra_args(false);
   CLI11_PARSE(app, argc, argv);
 
   // Signals are taken synchronously by the main thread; block them first so
@@ -79,6 +85,7 @@ int main(int argc, char** argv) {
     o.worker_binary =
         worker_binary.empty() ? rotortrim::server::ExecutableDir() + "/trim-worker" : worker_binary;
     o.mpirun = mpirun;
+    o.external = worker_external;
     if (auto s = workers.Start(o); !s.ok()) {
       std::cerr << "trimd: " << s.message() << "\n";
       server->Shutdown();

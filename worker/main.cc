@@ -2,18 +2,24 @@
 // assignments; each is broadcast to every rank, every rank computes its
 // share, partial loads are reduced, and rank 0 returns the result.
 //   mpirun -np K trim-worker --coordinator HOST:PORT [--name NAME]
+//                            [--external NAME=COMMAND ...]
+// External flow solvers (docs/external_solvers.md) run on rank 0 only, as
+// commands that start their own (parallel) jobs.
 #include <mpi.h>
 #include <signal.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdlib>
 #include <iostream>
 #include <optional>
 #include <string>
 #include <thread>
 
+#include "proto/convert/case_convert.h"
 #include "worker/coordinator_session.h"
 #include "worker/evaluate.h"
+#include "worker/external_solver.h"
 #include "worker/mpi_channel.h"
 
 #ifndef ROTORTRIM_BUILD_ID
@@ -58,12 +64,48 @@ int main(int argc, char** argv) {
   bool exit_on_disconnect = false;
   app.add_flag("--exit-on-disconnect", exit_on_disconnect,
                "exit when the coordinator stream ends (default: reconnect with backoff)");
+  std::vector<std::string> external_flags;
+  app.add_option("--external", external_flags,
+                 "register an external flow solver NAME=COMMAND (repeatable; "
+                 "docs/external_solvers.md)")
+      ->expected(1)
+      ->allow_extra_args(false);
+  rotortrim::worker::ExternalOptions external;
+  {
+    const char* tmp = std::getenv("TMPDIR");
+    external.work_root =
+        std::string(tmp && *tmp ? tmp : "/tmp") + "/trim-worker." + std::to_string(getpid());
+  }
+  app.add_option("--external-dir", external.work_root,
+                 "directory for the external solvers' evaluation directories")
+      ->capture_default_str();
+  app.add_flag("--keep-external-dirs", external.keep_directories,
+               "keep each external evaluation's directory after a success too");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (mpi.rank() == 0) app.exit(e);
     MPI_Finalize();
     return e.get_exit_code() == 0 ? 0 : 2;
+  }
+  for (const std::string& flag : external_flags) {
+    absl::StatusOr<rotortrim::worker::ExternalSolver> solver =
+        rotortrim::worker::ParseExternalFlag(flag);
+    if (!solver.ok()) {
+      if (mpi.rank() == 0) std::cerr << "trim-worker: " << solver.status().message() << "\n";
+      MPI_Finalize();
+      return 2;
+    }
+    for (const auto& other : external.solvers) {
+      if (other.name == solver->name) {
+        if (mpi.rank() == 0) {
+          std::cerr << "trim-worker: --external: solver '" << solver->name << "' given twice\n";
+        }
+        MPI_Finalize();
+        return 2;
+      }
+    }
+    external.solvers.push_back(*solver);
   }
   if (name.empty()) {
     char host[256] = {};
@@ -77,6 +119,9 @@ int main(int argc, char** argv) {
     o.coordinator = coordinator;
     o.name = name;
     o.models = {"actuator", "unsteady", "analytic"};
+    for (const auto& solver : external.solvers) {
+      o.models.push_back(rotortrim::convert::ExternalModelName(solver.name));
+    }
     o.ranks = mpi.size();
     o.build_id = ROTORTRIM_BUILD_ID;
     o.exit_on_disconnect = exit_on_disconnect;
@@ -90,6 +135,11 @@ int main(int argc, char** argv) {
     // Each assignment: broadcast to the other ranks (which parse these bytes,
     // serialized from a valid message) and computed by all.
     session.Serve([&](const rotortrim::v1::Assignment& a) {
+      if (a.layer().model() == "external") {
+        // The command is the parallel job; the other ranks stay idle.
+        return rotortrim::worker::EvaluateExternal(a, external,
+                                                   [&] { return session.IsCancelled(a); });
+      }
       if (mpi.size() > 1) mpi.Broadcast(a.SerializeAsString());
       return rotortrim::worker::Evaluate(a, partition, [&] { return session.IsCancelled(a); });
     });

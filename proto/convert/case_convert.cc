@@ -7,6 +7,7 @@
 #include <set>
 #include <utility>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "server/trim/trim_runner.h"
@@ -37,6 +38,20 @@ absl::StatusOr<E> Choose(const std::string& value, const std::string& field, con
 
 absl::Status CheckFinite(const std::string& field, double v) {
   if (!std::isfinite(v)) return Bad(field, absl::StrCat("must be finite (got ", v, ")"));
+  return absl::OkStatus();
+}
+
+// An external layer's solver name and settings.
+absl::Status CheckExternal(const v1::ExternalSettings& x, const std::string& field) {
+  if (x.solver().empty()) return Bad(field + ".solver", "required for the external model");
+  if (!IsExternalSolverName(x.solver())) {
+    return Bad(
+        field + ".solver",
+        absl::StrCat("'", x.solver(), "' is not a solver name (letters, digits, '_', '-', '.')"));
+  }
+  for (const auto& [key, value] : x.settings()) {
+    if (key.empty()) return Bad(field + ".settings", "empty key");
+  }
   return absl::OkStatus();
 }
 
@@ -661,9 +676,20 @@ absl::StatusOr<ValidatedRequest> ValidateRequest(const v1::TrimRequest& request)
     const std::string field = absl::StrCat("layers[", i, "]");
     trim::LayerSpec ls;
     ls.model = l.model();
-    if (ls.model != "actuator" && ls.model != "unsteady" && ls.model != "analytic") {
-      return Bad(field + ".model", absl::StrCat("unknown model '", ls.model,
-                                                "' (known: actuator, unsteady, analytic)"));
+    if (ls.model != "actuator" && ls.model != "unsteady" && ls.model != "external" &&
+        ls.model != "analytic") {
+      return Bad(field + ".model",
+                 absl::StrCat("unknown model '", ls.model,
+                              "' (known: actuator, unsteady, external, analytic)"));
+    }
+    if (ls.model == "external") {
+      if (absl::Status s = CheckExternal(l.external(), field + ".external"); !s.ok()) return s;
+    } else if (l.has_external()) {
+      return Bad(field + ".external",
+                 absl::StrCat("external-solver settings given for the '", ls.model, "' model"));
+    }
+    if (!std::isfinite(l.deadline_s()) || l.deadline_s() < 0) {
+      return Bad(field + ".deadline_s", absl::StrCat("must be > 0 (got ", l.deadline_s(), ")"));
     }
     if (ls.model == "actuator") {
       auto o = ActuatorOptionsFromProto(l, field);
@@ -777,10 +803,24 @@ absl::StatusOr<ValidatedRequest> ValidateRequest(const v1::TrimRequest& request)
         ls.initial_jacobian.push_back(l.initial_jacobian_per_deg(k) / kDeg);
       }
     }
+    // Workers advertise each external solver they run as "external:NAME".
+    if (ls.model == "external") ls.model = ExternalModelName(l.external().solver());
     out.trim.layers.push_back(ls);
   }
   return out;
 }
+
+bool IsExternalSolverName(const std::string& name) {
+  if (name.empty() || name.size() > 64) return false;
+  for (char c : name) {
+    if (!absl::ascii_isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-' && c != '.') {
+      return false;
+    }
+  }
+  return true;
+}
+
+std::string ExternalModelName(const std::string& solver) { return "external:" + solver; }
 
 v1::Loads LoadsToProto(const std::array<double, 6>& c) {
   v1::Loads l;

@@ -53,8 +53,14 @@ struct ValidatedRequest {
 };
 absl::StatusOr<ValidatedRequest> ValidateRequest(const v1::TrimRequest& request);
 
-// Models a worker can evaluate.
+// Models every worker can evaluate.
 inline constexpr std::array<const char*, 3> kKnownModels = {"actuator", "unsteady", "analytic"};
+
+// External flow solvers (docs/external_solvers.md): a name is 1-64 letters,
+// digits, '_', '-' or '.'; a worker that runs solver NAME advertises the model
+// "external:NAME", which is also the dispatch model of its evaluations.
+bool IsExternalSolverName(const std::string& name);
+std::string ExternalModelName(const std::string& solver);
 
 v1::Loads LoadsToProto(const std::array<double, 6>& c);
 std::array<double, 6> LoadsFromProto(const v1::Loads& l);

@@ -353,6 +353,54 @@ TEST(ParseCaseText, UnsteadyLayerWithJacobianPolicyAndOwnTolerance) {
   EXPECT_EQ(l.unsteady().span_panels(), 0);  // default, filled in by the coordinator
 }
 
+TEST(ParseCaseText, ExternalLayerKeepsSolverSettingsAsTextAndADeadline) {
+  const std::string text = With(
+      "layers:\n  - {model: actuator, inflow: uniform, radial: 40, azimuthal: 72, "
+      "jacobian_step: 0.1, max_iterations: 20}\n",
+      "layers:\n"
+      "  - {model: actuator}\n"
+      "  - model: external\n"
+      "    solver: hmb3.fine\n"
+      "    settings: {grid: L2, cfl: 5.0, restart: true, version: '3.1'}\n"
+      "    deadline: 7200\n"
+      "    jacobian: broyden\n");
+  absl::StatusOr<v1::TrimRequest> r = ParseCaseText(text, kFile);
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_EQ(r->layers_size(), 2);
+  EXPECT_FALSE(r->layers(0).has_external());
+  const v1::Layer& x = r->layers(1);
+  EXPECT_EQ(x.model(), "external");
+  EXPECT_EQ(x.external().solver(), "hmb3.fine");
+  EXPECT_EQ(x.external().settings().size(), 4u);
+  EXPECT_EQ(x.external().settings().at("grid"), "L2");
+  EXPECT_EQ(x.external().settings().at("cfl"), "5.0");  // the text as written
+  EXPECT_EQ(x.external().settings().at("restart"), "true");
+  EXPECT_EQ(x.external().settings().at("version"), "3.1");
+  EXPECT_DOUBLE_EQ(x.deadline_s(), 7200);
+  EXPECT_EQ(x.jacobian(), "broyden");
+  EXPECT_EQ(x.radial(), 0);  // no actuator defaults on an external layer
+  EXPECT_FALSE(x.has_unsteady());
+}
+
+TEST(ParseLayerKeys, ReadsOneLayerFromKeyTextsWithTheCaseFilesChecks) {
+  absl::StatusOr<v1::Layer> l =
+      ParseLayerKeys({{"model", "actuator"}, {"inflow", "linear"}, {"radial", "24"}}, "req");
+  ASSERT_TRUE(l.ok()) << l.status();
+  EXPECT_EQ(l->model(), "actuator");
+  EXPECT_EQ(l->inflow(), v1::INFLOW_MODEL_LINEAR);
+  EXPECT_EQ(l->radial(), 24);
+  EXPECT_EQ(l->azimuthal(), 72);  // the case file's default
+  l = ParseLayerKeys({{"model", "unsteady"}, {"dpsi", "15"}}, "req");
+  ASSERT_TRUE(l.ok()) << l.status();
+  EXPECT_DOUBLE_EQ(l->unsteady().dpsi_deg(), 15);
+  l = ParseLayerKeys({{"model", "actuator"}, {"radial", "many"}}, "req");
+  ASSERT_FALSE(l.ok());
+  EXPECT_THAT(std::string(l.status().message()), HasSubstr("radial: expected an integer"));
+  l = ParseLayerKeys({{"model", "actuator"}, {"dpsi", "10"}}, "req");
+  ASSERT_FALSE(l.ok());
+  EXPECT_THAT(std::string(l.status().message()), HasSubstr("dpsi: not a setting of the actuator"));
+}
+
 TEST(ParseCaseText, ALinkedControlCountsOnceAgainstTheTargets) {
   // Three targets, and main.theta0 / main.theta1c behind one link: 2 free controls.
   const std::string text = With("  main.theta0:  {init: 9.0}\n  main.theta1c: {init: 0.0}\n",
@@ -659,7 +707,7 @@ TEST(ParseCaseText, EveryErrorClassNamesFileLineAndKey) {
             "layers: []\n"),
        f + "23: layers", "at least one layer needed"},
       {With("{model: actuator,", "{model: bemt,"), f + "24: layers[0].model",
-       "unknown model 'bemt' (known: actuator, unsteady, analytic)"},
+       "unknown model 'bemt' (known: actuator, unsteady, external, analytic)"},
       {With("{model: actuator, inflow: uniform,", "{model: unsteady,"), f + "24: layers[0].radial",
        "not a setting of the unsteady model"},
       {With("{model: actuator, inflow: uniform, radial: 40, azimuthal: 72,",
@@ -713,6 +761,22 @@ TEST(ParseCaseText, EveryErrorClassNamesFileLineAndKey) {
        "must be in (0, 5] degrees"},
       {With("max_iterations: 20}", "max_iterations: 20, step_limit: 0}"),
        f + "24: layers[0].step_limit", "must be > 0"},
+      // External layers.
+      {With("model: actuator, inflow: uniform, radial: 40, azimuthal: 72, ",
+            "model: external, settings: {grid: L1}, "),
+       f + "24: layers[0].solver", "missing required key"},
+      {With("model: actuator, inflow: uniform, radial: 40, azimuthal: 72, ",
+            "model: external, solver: 'my solver', "),
+       f + "24: layers[0].solver", "'my solver' is not a solver name"},
+      {With("model: actuator, inflow: uniform, radial: 40, azimuthal: 72, ",
+            "model: external, solver: cfd, settings: {grid: [1, 2]}, "),
+       f + "24: layers[0].settings.grid", "expected a text, number or true/false, got a list"},
+      {With("model: actuator, inflow: uniform, radial: 40, azimuthal: 72, ",
+            "model: external, solver: cfd, radial: 40, "),
+       f + "24: layers[0].radial", "not a setting of the external model"},
+      {With("radial: 40", "radial: 40, solver: cfd"), f + "24: layers[0].solver",
+       "not a setting of the actuator model (solver is an external-solver setting)"},
+      {With("radial: 40", "radial: 40, deadline: 0"), f + "24: layers[0].deadline", "must be > 0"},
       // Tolerances.
       {With("force: 1.0e-6", "force: 0"), f + "22: tolerance.force", "must be > 0"},
       {With("moment: 1.0e-7", "moment: -1e-7"), f + "22: tolerance.moment", "must be > 0"},

@@ -365,6 +365,26 @@ TEST(ValidateRequest, LayerJacobianPolicyAndToleranceReachTheTrimSpec) {
   EXPECT_THAT(ls.tolerances, ElementsAre(1e-5, 1e-5, 1e-5, 1e-7, 1e-7, 1e-7));
 }
 
+TEST(ValidateRequest, AnExternalLayerDispatchesToItsSolversModelName) {
+  v1::TrimRequest req = Coaxial();
+  req.mutable_layers(0)->set_model("actuator");
+  v1::Layer* l2 = req.add_layers();
+  l2->set_model("external");
+  l2->mutable_external()->set_solver("hmb3.L2");
+  (*l2->mutable_external()->mutable_settings())["grid"] = "L2";
+  l2->set_jacobian("broyden");
+  absl::StatusOr<ValidatedRequest> v = ValidateRequest(req);
+  ASSERT_TRUE(v.ok()) << v.status();
+  ASSERT_EQ(v->trim.layers.size(), 2u);
+  EXPECT_EQ(v->trim.layers[0].model, "actuator");
+  EXPECT_EQ(v->trim.layers[1].model, "external:hmb3.L2");
+  EXPECT_EQ(v->trim.layers[1].jacobian, trim::LayerJacobian::kBroyden);
+  EXPECT_TRUE(IsExternalSolverName("a-b_c.9"));
+  EXPECT_FALSE(IsExternalSolverName(""));
+  EXPECT_FALSE(IsExternalSolverName("a b"));
+  EXPECT_FALSE(IsExternalSolverName(std::string(65, 'a')));
+}
+
 TEST(ValidateRequest, RejectsBadLayerSettingsNamingTheField) {
   struct Case {
     std::function<void(v1::Layer*)> edit;
@@ -399,8 +419,31 @@ TEST(ValidateRequest, RejectsBadLayerSettingsNamingTheField) {
        "layers[0].unsteady.max_revolutions: must be in [1, 500] (got -1)"},
       {[](v1::Layer* l) { l->mutable_unsteady()->set_span_panels(4); },
        "layers[0].unsteady: unsteady settings given for the 'analytic' model"},
+      {[](v1::Layer* l) { l->set_model("external"); },
+       "layers[0].external.solver: required for the external model"},
+      {[](v1::Layer* l) {
+         l->set_model("external");
+         l->mutable_external()->set_solver("cfd/fine");
+       },
+       "layers[0].external.solver: 'cfd/fine' is not a solver name (letters, digits, '_', '-', "
+       "'.')"},
+      {[](v1::Layer* l) {
+         l->set_model("external");
+         l->mutable_external()->set_solver("cfd");
+         (*l->mutable_external()->mutable_settings())[""] = "x";
+       },
+       "layers[0].external.settings: empty key"},
+      {[](v1::Layer* l) {
+         l->set_model("external");
+         l->mutable_external()->set_solver("cfd");
+         l->mutable_unsteady()->set_dpsi_deg(5);
+       },
+       "layers[0].unsteady: unsteady settings given for the 'external' model"},
+      {[](v1::Layer* l) { l->mutable_external()->set_solver("cfd"); },
+       "layers[0].external: external-solver settings given for the 'analytic' model"},
+      {[](v1::Layer* l) { l->set_deadline_s(-1); }, "layers[0].deadline_s: must be > 0 (got -1)"},
       {[](v1::Layer* l) { l->set_model("vortex"); },
-       "layers[0].model: unknown model 'vortex' (known: actuator, unsteady, analytic)"},
+       "layers[0].model: unknown model 'vortex' (known: actuator, unsteady, external, analytic)"},
       {[](v1::Layer* l) { l->set_wake("developing"); },
        "layers[0].wake: only for the actuator model, not 'analytic'"},
       {[](v1::Layer* l) {

@@ -4,8 +4,9 @@ target_include_directories(service_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(service_test PRIVATE rotortrim_proto gRPC::grpc++ SQLite::SQLite3
   nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(service_test PRIVATE TRIMD_PATH="$<TARGET_FILE:trimd>"
-  TRIMCTL_PATH="$<TARGET_FILE:trimctl>")
-add_dependencies(service_test trimd trimctl trim-worker)
+  TRIMCTL_PATH="$<TARGET_FILE:trimctl>" TRIM_EVAL_PATH="$<TARGET_FILE:trim-eval>"
+  WORKER_PATH="$<TARGET_FILE:trim-worker>")
+add_dependencies(service_test trimd trimctl trim-worker trim-eval)
 include(GoogleTest)
 gtest_discover_tests(service_test PROPERTIES LABELS service TIMEOUT 300)
 

@@ -277,6 +277,55 @@ TEST_F(ServiceTest, OneAndTwoRanksGiveIdenticalTrims) {
   EXPECT_EQ(one["evaluations"], two["evaluations"]);
 }
 
+// A layer run by an external flow solver: trim-eval, which runs the unsteady
+// model behind the external-solver protocol (request.json / result.json in
+// a directory per evaluation), registered with the local workers. The trim
+// is bitwise the built-in one (JSON doubles round-trip exactly), and a rerun
+// reuses every stored evaluation instead of running the solver again.
+TEST_F(ServiceTest, ExternalSolverLayerTrimsAsTheBuiltInModelAndIsReused) {
+  const std::string builtin = TwoLayerCase();
+  std::string external = builtin;
+  const std::string unsteady =
+      "  - {model: unsteady, dpsi: 30, span_panels: 6, wake_revolutions: 1,\n"
+      "     max_revolutions: 6, periodic_tolerance: 1.0e-6, jacobian: broyden,\n"
+      "     histories: true, tolerance: {force: 2.0e-6, moment: 2.0e-7}}\n";
+  const size_t at = external.find(unsteady);
+  ASSERT_NE(at, std::string::npos);
+  external.replace(
+      at, unsteady.size(),
+      "  - model: external\n"
+      "    solver: fvw\n"
+      "    settings: {model: unsteady, dpsi: 30, span_panels: 6, wake_revolutions: 1,\n"
+      "               max_revolutions: 6, periodic_tolerance: 1.0e-6}\n"
+      "    jacobian: broyden\n"
+      "    tolerance: {force: 2.0e-6, moment: 2.0e-7}\n");
+  std::ofstream(dir_ + "/builtin.yaml") << builtin;
+  std::ofstream(dir_ + "/external.yaml") << external;
+  auto solve = [&](const std::string& file, const std::string& store,
+                   const std::vector<std::string>& extra) {
+    std::vector<std::string> args = {kTrimctl,    "solve", dir_ + "/" + file, "--local",
+                                     "--workers", "2",     "--store",         dir_ + "/" + store,
+                                     "--format",  "json",  "--quiet"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    RunResult r = RunCommand(args);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return nlohmann::json::parse(r.output);
+  };
+  const std::vector<std::string> fvw = {"--external", std::string("fvw=") + TRIM_EVAL_PATH};
+  const auto a = solve("builtin.yaml", "builtin.sqlite", {});
+  const auto b = solve("external.yaml", "external.sqlite", fvw);
+  EXPECT_EQ(b["status"], "converged");
+  ASSERT_EQ(b["layers"].size(), 2u);
+  EXPECT_EQ(b["layers"][1]["model"], "external:fvw");
+  EXPECT_EQ(b["layers"][1]["evaluations"], a["layers"][1]["evaluations"]);
+  EXPECT_EQ(b["controls"], a["controls"]);
+  EXPECT_EQ(b["loads"], a["loads"]);
+  EXPECT_EQ(b["cache_hits"], 0);
+  const auto again = solve("external.yaml", "external.sqlite", fvw);
+  EXPECT_EQ(again["controls"], b["controls"]);
+  EXPECT_EQ(again["cache_hits"], b["evaluations"]);  // no solver run
+}
+
 // The unsteady model splits its wake-node velocities over the ranks: the
 // whole two-layer trim is bitwise identical on 1, 2 and 3 ranks.
 TEST_F(ServiceTest, TwoLayerTrimIsIdenticalOnOneTwoAndThreeRanks) {

@@ -247,5 +247,34 @@ TEST(ContentKeyTest, KeyDependsOnPhysicsAndControlsOnly) {
   EXPECT_NE(ContentKey(bigger, layer, controls), key);
 }
 
+TEST(ContentKeyTest, ExternalSolverNameAndSettingsAreInTheKeyInAnyOrder) {
+  v1::Case c;
+  c.add_rotors()->set_radius_m(1.0);
+  google::protobuf::RepeatedPtrField<v1::ControlValue> controls;
+  controls.Add()->set_name("main.theta0");
+  v1::Layer a;
+  a.set_model("external");
+  a.mutable_external()->set_solver("cfd");
+  auto& sa = *a.mutable_external()->mutable_settings();
+  sa["grid"] = "L2";
+  sa["cfl"] = "5";
+  sa["version"] = "3.1";
+  v1::Layer b;  // the same settings inserted in another order
+  b.set_model("external");
+  b.mutable_external()->set_solver("cfd");
+  auto& sb = *b.mutable_external()->mutable_settings();
+  sb["version"] = "3.1";
+  sb["cfl"] = "5";
+  sb["grid"] = "L2";
+  b.set_deadline_s(60);  // how long to wait is not what is computed
+  const std::string key = ContentKey(c, a, controls);
+  EXPECT_EQ(ContentKey(c, b, controls), key);
+  sb["version"] = "3.2";
+  EXPECT_NE(ContentKey(c, b, controls), key);
+  v1::Layer other = a;
+  other.mutable_external()->set_solver("cfd2");
+  EXPECT_NE(ContentKey(c, other, controls), key);
+}
+
 }  // namespace
 }  // namespace rotortrim::store

@@ -1,0 +1,48 @@
+// External flow solvers: a worker runs the command registered for a solver
+// name (`trim-worker --external NAME=COMMAND`) once per evaluation of an
+// `external` layer, in a directory of its own:
+//   DIR/request.json  written by the worker (v1::ExternalRequest, proto3 JSON)
+//   DIR/result.json   written by the command (v1::ExternalResult)
+//   DIR/solver.log    the command's stdout and stderr
+// The command runs under /bin/sh -c in DIR, in a process group of its own,
+// with ROTORTRIM_REQUEST, ROTORTRIM_RESULT, ROTORTRIM_WORKDIR and
+// ROTORTRIM_EVALUATION_ID set. A cancelled evaluation (coordinator cancel,
+// deadline, worker stopping) sends SIGTERM to the group, then SIGKILL after
+// `kill_grace`. DIR is removed after a success and kept after a failure (its
+// path is in the message). Protocol: docs/external_solvers.md.
+#pragma once
+
+#include <chrono>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "rotortrim/v1/trim.pb.h"
+
+namespace rotortrim::worker {
+
+struct ExternalSolver {
+  std::string name;     // as in the layer's `solver`
+  std::string command;  // shell command line
+};
+
+struct ExternalOptions {
+  std::vector<ExternalSolver> solvers;
+  std::string work_root;          // evaluation directories go here (created if missing)
+  bool keep_directories = false;  // keep DIR after a success too
+  std::chrono::milliseconds kill_grace{5000};  // SIGTERM to SIGKILL on cancellation
+};
+
+// "NAME=COMMAND" of the --external flag; InvalidArgument naming what is wrong.
+absl::StatusOr<ExternalSolver> ParseExternalFlag(const std::string& flag);
+
+// Runs the assignment's solver. Never throws; a failure (unknown solver,
+// command exit status, missing or malformed result.json, the solver's own
+// error, non-finite loads, cancellation) is ok = false with the message.
+// `cancelled` (may be empty) is polled every 50 ms while the command runs.
+v1::EvaluationResult EvaluateExternal(const v1::Assignment& assignment,
+                                      const ExternalOptions& options,
+                                      const std::function<bool()>& cancelled = {});
+
+}  // namespace rotortrim::worker

@@ -1,0 +1,96 @@
+// trim-eval: rotortrim's own models behind the external-solver protocol
+// (docs/external_solvers.md). It reads request.json, runs the built-in model
+// that the request's settings name (their keys are a case file's layer keys,
+// e.g. {model: actuator, inflow: linear}) and writes result.json. It is the
+// reference implementation of the protocol, the solver of its tests, and a
+// template for wrapping a flow solver:
+//   trim-worker --coordinator HOST:PORT --external act=trim-eval
+//   trim-eval [--request FILE] [--result FILE]   (default: $ROTORTRIM_REQUEST,
+//                                                 $ROTORTRIM_RESULT)
+// Exit status: 0 with result.json written (loads, or the model's error in
+// "error"); 2 if the request cannot be read or its settings are not a layer.
+#include <google/protobuf/util/json_util.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include "client/case_file.h"
+#include "worker/evaluate.h"
+
+namespace {
+
+std::string EnvOr(const char* name, const char* fallback) {
+  const char* v = std::getenv(name);
+  return v && *v ? v : fallback;
+}
+
+int Fail(const std::string& message) {
+  std::cerr << "trim-eval: " << message << "\n";
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"trim-eval: a built-in rotortrim model as an external solver"};
+  std::string request_path = EnvOr("ROTORTRIM_REQUEST", "request.json");
+  std::string result_path = EnvOr("ROTORTRIM_RESULT", "result.json");
+  app.add_option("--request", request_path, "ExternalRequest JSON to read")->capture_default_str();
+  app.add_option("--result", result_path, "ExternalResult JSON to write")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+
+  std::ifstream in(request_path, std::ios::binary);
+  if (!in) return Fail(request_path + ": cannot read");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  rotortrim::v1::ExternalRequest request;
+  if (auto s = google::protobuf::util::JsonStringToMessage(ss.str(), &request); !s.ok()) {
+    return Fail(request_path + ": not an ExternalRequest: " + std::string(s.message()));
+  }
+  const std::map<std::string, std::string> keys(request.settings().begin(),
+                                                request.settings().end());
+  if (!keys.count("model")) {
+    return Fail(request_path +
+                ": settings.model: missing (the built-in model to run: actuator, "
+                "unsteady or analytic)");
+  }
+  absl::StatusOr<rotortrim::v1::Layer> layer =
+      rotortrim::client::ParseLayerKeys(keys, request_path + " settings");
+  if (!layer.ok()) return Fail(std::string(layer.status().message()));
+  if (layer->model() == "external") {
+    return Fail(request_path + ": settings.model: external is not a built-in model");
+  }
+
+  rotortrim::v1::Assignment a;
+  a.set_evaluation_id(request.evaluation_id());
+  a.set_attempt(request.attempt());
+  *a.mutable_case_() = request.case_();
+  *a.mutable_layer() = *layer;
+  *a.mutable_controls() = request.controls();
+  const rotortrim::v1::EvaluationResult r = rotortrim::worker::Evaluate(a, {});
+
+  rotortrim::v1::ExternalResult result;
+  if (r.ok()) {
+    *result.mutable_loads() = r.loads();
+    *result.mutable_rotor_loads() = r.rotor_loads();
+  } else {
+    result.set_error(r.error());
+  }
+  std::string json;
+  google::protobuf::util::JsonPrintOptions print;
+  print.add_whitespace = true;
+  print.preserve_proto_field_names = true;
+  if (!google::protobuf::util::MessageToJsonString(result, &json, print).ok()) {
+    return Fail("cannot write the result as JSON");
+  }
+  std::ofstream out(result_path, std::ios::binary | std::ios::trunc);
+  out << json;
+  out.close();
+  if (!out) return Fail(result_path + ": cannot write");
+  return 0;
+}
