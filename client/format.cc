@@ -370,6 +370,8 @@ std::string EventLine(const v1::JobEvent& e, const v1::TrimRequest& request) {
                             e.evaluations_in_flight());
       return line;
     }
+    case v1::JobEvent::KIND_WAITING:
+      return "waiting: " + e.message();
     case v1::JobEvent::KIND_LAYER_FINISHED: {
       const auto& l = e.layer_summary();
       std::string line = absl::StrFormat(

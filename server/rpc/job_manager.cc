@@ -406,6 +406,22 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
   *a.mutable_case_() = state->job.request().case_();
   *a.mutable_layer() = e->settings();
   *a.mutable_controls() = e->controls();
+  if (!pool_->OffersModel(task.model)) {
+    std::lock_guard lock(state->mu);
+    if (state->waiting_noticed.insert(task.model).second) {
+      v1::JobEvent je;
+      je.set_kind(v1::JobEvent::KIND_WAITING);
+      je.set_layer(e->layer());
+      je.set_iteration(e->iteration());
+      const std::string solver = e->settings().external().solver();
+      je.set_message(absl::StrCat(
+          "no connected worker offers model '", task.model, "'; its evaluations wait for one",
+          e->settings().model() == "external"
+              ? absl::StrCat(" (trim-worker --external ", solver, "=COMMAND)")
+              : std::string()));
+      Publish(*state, std::move(je));
+    }
+  }
   task.on_dispatch = [this, state, e](const v1::WorkerInfo& w, int attempt) {
     e->set_status(v1::EVALUATION_STATUS_RUNNING);
     e->set_worker(w.name());

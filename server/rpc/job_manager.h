@@ -10,6 +10,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -57,7 +58,8 @@ class JobManager {
     int in_flight = 0;
     int next_eval = 0;
     std::atomic<bool> cancel{false};
-    bool resumed = false;  // restarted from the store: replay its own rows
+    bool resumed = false;                   // restarted from the store: replay its own rows
+    std::set<std::string> waiting_noticed;  // models a KIND_WAITING event was sent for
     std::thread thread;
   };
 

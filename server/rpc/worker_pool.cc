@@ -213,6 +213,14 @@ int WorkerPool::QueuedCount() {
   return static_cast<int>(queue_.size());
 }
 
+bool WorkerPool::OffersModel(const std::string& model) {
+  std::lock_guard lock(mu_);
+  for (const auto& [id, w] : workers_) {
+    if (w.models.count(model)) return true;
+  }
+  return false;
+}
+
 bool WorkerPool::WaitForWorkers(int n, std::chrono::milliseconds timeout) {
   std::unique_lock lock(mu_);
   return cv_.wait_for(lock, timeout, [&] {

@@ -79,6 +79,8 @@ class WorkerPool {
 
   std::vector<v1::WorkerInfo> Workers();
   int QueuedCount();
+  // Whether a connected worker offers `model` (busy or not).
+  bool OffersModel(const std::string& model);
   // Blocks until at least `n` workers are connected or the pool shuts down.
   bool WaitForWorkers(int n, std::chrono::milliseconds timeout);
 

@@ -326,6 +326,46 @@ TEST_F(ServiceTest, ExternalSolverLayerTrimsAsTheBuiltInModelAndIsReused) {
   EXPECT_EQ(again["cache_hits"], b["evaluations"]);  // no solver run
 }
 
+// A job whose external solver no connected worker has says so to its
+// watchers, waits, and runs when a worker with that solver connects.
+TEST_F(ServiceTest, ExternalLayerWaitsVisiblyForAWorkerWithItsSolver) {
+  std::string text = kForwardCase;
+  const std::string layer =
+      "  - {model: actuator, inflow: uniform, radial: 24, azimuthal: 36, jacobian_step: 0.1, "
+      "max_iterations: 20}\n";
+  const size_t at = text.find(layer);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, layer.size(),
+               "  - {model: external, solver: bemt, settings: {model: actuator, radial: 24, "
+               "azimuthal: 36}}\n");
+  const std::string path = dir_ + "/external.yaml";
+  std::ofstream(path) << text;
+  const std::string addr = StartTrimd(1);  // its worker has no external solver
+  RunResult submit = RunCommand({kTrimctl, "--server", addr, "submit", path});
+  ASSERT_EQ(submit.exit_code, 0) << submit.output;
+  const std::string id = Trim(submit.output);
+  Process watch({kTrimctl, "--server", addr, "watch", id}, true);
+  bool ok = false;
+  const std::string waiting = watch.ReadUntil("waiting: ", &ok);
+  ASSERT_TRUE(ok) << watch.ReadAll();
+  EXPECT_EQ(waiting,
+            "no connected worker offers model 'external:bemt'; its evaluations wait for one "
+            "(trim-worker --external bemt=COMMAND)");
+  Process worker({"/usr/bin/mpirun", "--oversubscribe", "--bind-to", "none", "--mca",
+                  "btl_vader_single_copy_mechanism", "none", "-np", "1", WORKER_PATH,
+                  "--coordinator", addr, "--name", "with-bemt", "--exit-on-disconnect",
+                  "--external", std::string("bemt=") + TRIM_EVAL_PATH});
+  const std::string rest = watch.ReadAll();
+  EXPECT_EQ(watch.Wait(), 0) << rest;
+  EXPECT_NE(rest.find("converged"), std::string::npos) << rest;
+  RunResult show = RunCommand({kTrimctl, "--server", addr, "show", id, "--format", "json"});
+  const auto job = nlohmann::json::parse(show.output);
+  EXPECT_EQ(job["status"], "converged");
+  EXPECT_EQ(job["layers"][0]["model"], "external:bemt");
+  StopTrimd();  // the worker exits with the coordinator's stream
+  EXPECT_EQ(worker.Wait(), 0);
+}
+
 // The unsteady model splits its wake-node velocities over the ranks: the
 // whole two-layer trim is bitwise identical on 1, 2 and 3 ranks.
 TEST_F(ServiceTest, TwoLayerTrimIsIdenticalOnOneTwoAndThreeRanks) {
