@@ -11,6 +11,15 @@
 # directory of trim-worker (default: build/bin under the submit directory);
 # ROTORTRIM_SRUN_MPI srun's --mpi plugin (default pmix).
 #
+# External flow solvers (docs/external_solvers.md): ROTORTRIM_EXTERNAL holds
+# NAME=COMMAND, one per line. The worker then runs as one process in the
+# batch shell instead of as an srun step, so that COMMAND can start the
+# solver on the whole allocation itself (e.g. `srun hmb3 run.nml`):
+#   export ROTORTRIM_EXTERNAL="hmb3=$HOME/hmb3/trim-wrapper.sh"
+#   sbatch --nodes=4 --export=ALL,TRIMD=head-node:50051 deploy/slurm/trim-worker.sbatch
+# Its evaluation directories go to ROTORTRIM_EXTERNAL_DIR (default:
+# external-JOBID under the submit directory).
+#
 # At the time limit Slurm sends TERM 120 s early (--signal below); the worker
 # then stops in order, and trimd gives its unfinished evaluations to the other
 # workers. Resubmit (or use an array) to keep the pool at strength.
@@ -32,8 +41,17 @@ fi
 BIN=${ROTORTRIM_BIN:-${SLURM_SUBMIT_DIR:-$PWD}/build/bin}
 NAME="slurm-${SLURM_JOB_ID:-local}${SLURM_ARRAY_TASK_ID:+-$SLURM_ARRAY_TASK_ID}"
 
-srun --mpi="${ROTORTRIM_SRUN_MPI:-pmix}" --kill-on-bad-exit=1 \
-  "$BIN/trim-worker" --coordinator "$TRIMD" --name "$NAME" &
+if [ -n "${ROTORTRIM_EXTERNAL:-}" ]; then
+  args=()
+  while IFS= read -r solver; do
+    [ -n "$solver" ] && args+=(--external "$solver")
+  done <<< "$ROTORTRIM_EXTERNAL"
+  "$BIN/trim-worker" --coordinator "$TRIMD" --name "$NAME" "${args[@]}" \
+    --external-dir "${ROTORTRIM_EXTERNAL_DIR:-${SLURM_SUBMIT_DIR:-$PWD}/external-${SLURM_JOB_ID:-local}}" &
+else
+  srun --mpi="${ROTORTRIM_SRUN_MPI:-pmix}" --kill-on-bad-exit=1 \
+    "$BIN/trim-worker" --coordinator "$TRIMD" --name "$NAME" &
+fi
 step=$!
 # TERM (time limit, scancel) reaches this shell: pass it to the job step,
 # whose rank 0 stops the worker in order.

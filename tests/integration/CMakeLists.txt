@@ -44,5 +44,5 @@ target_link_libraries(slurm_test PRIVATE rotortrim_proto nlohmann_json::nlohmann
   GTest::gtest_main)
 target_compile_definitions(slurm_test PRIVATE TRIMCTL_PATH="$<TARGET_FILE:trimctl>"
   BIN_DIR="$<TARGET_FILE_DIR:trim-worker>" ROTORTRIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(slurm_test trimd trimctl trim-worker)
+add_dependencies(slurm_test trimd trimctl trim-worker trim-eval)
 gtest_discover_tests(slurm_test PROPERTIES LABELS service TIMEOUT 180)

@@ -115,5 +115,59 @@ TEST_F(SlurmTest, TrimdAndAnMpiWorkerAsSlurmJobsTrimACase) {
   for (const auto& row : e) EXPECT_EQ(row["worker"], "slurm-" + worker_job);
 }
 
+// A worker for an external solver as a Slurm job (ROTORTRIM_EXTERNAL): one
+// process in the batch shell, its solver trim-eval, computing an external
+// layer that trimd (another Slurm job) dispatches to it.
+TEST_F(SlurmTest, AnExternalSolverWorkerAsASlurmJobComputesAnExternalLayer) {
+  std::string text = kForwardCase;
+  const std::string layer =
+      "  - {model: actuator, inflow: uniform, radial: 24, azimuthal: 36, jacobian_step: 0.1, "
+      "max_iterations: 20}\n";
+  const size_t at = text.find(layer);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, layer.size(),
+               "  - {model: external, solver: bemt, settings: {model: actuator, radial: 24, "
+               "azimuthal: 36}}\n");
+  const std::string path = dir_ + "/external.yaml";
+  std::ofstream(path) << text;
+  const std::string env = "--export=ALL,ROTORTRIM_DIR=" + dir_ + ",ROTORTRIM_BIN=" + kBin +
+                          ",ROTORTRIM_ADVERTISE_HOST=127.0.0.1,TRIMD_FILE=" + dir_ +
+                          "/trimd.address,ROTORTRIM_EXTERNAL_DIR=" + dir_ + "/external";
+  // sbatch takes the solver from the environment (--export=ALL): a command
+  // may hold commas, which --export=VAR=... would split.
+  setenv("ROTORTRIM_EXTERNAL", ("bemt=" + kBin + "/trim-eval").c_str(), 1);
+  const std::string trimd_job =
+      Submit({env, "--time=10", "--output=" + dir_ + "/trimd-%j.out", kDeploy + "/trimd.sbatch"});
+  const std::string worker_job =
+      Submit({env, "--ntasks=1", "--time=10", "--output=" + dir_ + "/worker-%j.out",
+              kDeploy + "/trim-worker.sbatch"});
+  unsetenv("ROTORTRIM_EXTERNAL");
+  ASSERT_FALSE(trimd_job.empty());
+  ASSERT_FALSE(worker_job.empty());
+  const std::string address_file = dir_ + "/trimd.address";
+  ASSERT_TRUE(WaitFor([&] { return std::filesystem::exists(address_file); }, 60))
+      << "trimd's Slurm job wrote no address";
+  std::string address;
+  std::getline(std::ifstream(address_file), address);
+  RunResult submit = RunCommand({kTrimctl, "--server", address, "submit", path, "--watch"}, true);
+  ASSERT_EQ(submit.exit_code, 0) << submit.output;
+  const std::string job_id = submit.output.substr(0, submit.output.find('\n'));
+  RunResult workers = RunCommand({kTrimctl, "--server", address, "workers", "--format", "json"});
+  const nlohmann::json w = nlohmann::json::parse(workers.output);
+  ASSERT_EQ(w.size(), 1u) << workers.output;
+  EXPECT_EQ(w[0]["name"], "slurm-" + worker_job);
+  EXPECT_EQ(w[0]["ranks"], 1);
+  RunResult evals =
+      RunCommand({kTrimctl, "--server", address, "evals", "--job", job_id, "--format", "json"});
+  const nlohmann::json e = nlohmann::json::parse(evals.output);
+  ASSERT_GT(e.size(), 3u);
+  for (const auto& row : e) {
+    EXPECT_EQ(row["worker"], "slurm-" + worker_job);
+    EXPECT_EQ(row["model"], "external:bemt");
+  }
+  // Successful evaluations leave no directories behind.
+  EXPECT_TRUE(std::filesystem::is_empty(dir_ + "/external"));
+}
+
 }  // namespace
 }  // namespace rotortrim::testing
