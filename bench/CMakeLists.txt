@@ -25,3 +25,9 @@ target_link_libraries(two_layer_bench PRIVATE rotortrim_casefile rotortrim_conve
 add_executable(unsteady_bench unsteady_bench.cc)
 target_include_directories(unsteady_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(unsteady_bench PRIVATE rotortrim_aero Threads::Threads)
+
+# Per-evaluation overhead of the external-solver protocol (prints figures).
+add_executable(external_bench external_bench.cc)
+target_include_directories(external_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(external_bench PRIVATE rotortrim_worker)
+add_dependencies(external_bench trim-eval)

@@ -1,10 +1,16 @@
 add_subdirectory(aero)
 
-# Adapter: MPI + gRPC around the pure aero models.
-add_library(rotortrim_worker STATIC evaluate.cc external_solver.cc coordinator_session.cc mpi_channel.cc)
+# Assignment -> model call -> result (protobuf and the pure models only; no
+# MPI, no gRPC, so that trim-eval starts fast).
+add_library(rotortrim_evaluate STATIC evaluate.cc)
+target_include_directories(rotortrim_evaluate PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rotortrim_evaluate PUBLIC rotortrim_convert rotortrim_aero rotortrim_proto)
+
+# Adapter: MPI + gRPC around the pure aero models, and the external-solver runner.
+add_library(rotortrim_worker STATIC external_solver.cc coordinator_session.cc mpi_channel.cc)
 target_include_directories(rotortrim_worker PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(rotortrim_worker PUBLIC rotortrim_convert rotortrim_aero rotortrim_proto
-  gRPC::grpc++ MPI::MPI_CXX Threads::Threads)
+target_link_libraries(rotortrim_worker PUBLIC rotortrim_evaluate rotortrim_convert rotortrim_aero
+  rotortrim_proto gRPC::grpc++ MPI::MPI_CXX Threads::Threads)
 
 add_executable(trim-worker main.cc)
 target_compile_definitions(trim-worker PRIVATE ROTORTRIM_BUILD_ID="${ROTORTRIM_BUILD_ID}")
@@ -13,5 +19,5 @@ install(TARGETS trim-worker)
 
 # A built-in model behind the external-solver protocol (docs/external_solvers.md).
 add_executable(trim-eval trim_eval_main.cc)
-target_link_libraries(trim-eval PRIVATE rotortrim_worker rotortrim_casefile CLI11::CLI11)
+target_link_libraries(trim-eval PRIVATE rotortrim_evaluate rotortrim_casefile CLI11::CLI11)
 install(TARGETS trim-eval)
