@@ -44,15 +44,19 @@ std::string LogTail(const fs::path& log, size_t max_chars = 600) {
 }
 
 // The child's environment: ours without the MPI launcher's variables (so the
-// command may start an MPI job of its own) plus the protocol's paths.
+// command may start an MPI job of its own; the user's permission to run
+// Open MPI as root is kept) plus the protocol's paths.
 std::vector<std::string> ChildEnvironment(const fs::path& dir, const std::string& evaluation_id) {
   std::vector<std::string> env;
   for (char** e = environ; e && *e; ++e) {
     const absl::string_view v(*e);
-    if (absl::StartsWith(v, "OMPI_") || absl::StartsWith(v, "PMIX_") ||
-        absl::StartsWith(v, "PMI_") || absl::StartsWith(v, "ROTORTRIM_")) {
-      continue;
-    }
+    const bool launch =
+        (absl::StartsWith(v, "OMPI_") && !absl::StartsWith(v, "OMPI_ALLOW_RUN_AS_ROOT")) ||
+        absl::StartsWith(v, "PMIX_") || absl::StartsWith(v, "PMI_");
+    const bool protocol =
+        absl::StartsWith(v, "ROTORTRIM_WORKDIR=") || absl::StartsWith(v, "ROTORTRIM_REQUEST=") ||
+        absl::StartsWith(v, "ROTORTRIM_RESULT=") || absl::StartsWith(v, "ROTORTRIM_EVALUATION_ID=");
+    if (launch || protocol) continue;
     env.emplace_back(*e);
   }
   env.push_back("ROTORTRIM_WORKDIR=" + dir.string());

@@ -92,8 +92,14 @@ TEST_F(ExternalSolverTest, WritesTheRequestRunsInItsDirectoryAndReadsTheLoads) {
                     (seen / "pwd").string() + " && env > " + (seen / "env").string() +
                     " && echo 'solver chatter' && cat > result.json <<'EOF'\n" + kResult + "\nEOF");
   setenv("OMPI_COMM_WORLD_RANK", "0", 1);  // as under mpirun: not passed on
+  setenv("PMIX_RANK", "0", 1);
+  setenv("ROTORTRIM_RESULT", "/stale/result.json", 1);  // replaced
+  setenv("ROTORTRIM_USER_SETTING", "kept", 1);
   const v1::EvaluationResult r = EvaluateExternal(Assignment("cfd"), options_);
-  unsetenv("OMPI_COMM_WORLD_RANK");
+  for (const char* v :
+       {"OMPI_COMM_WORLD_RANK", "PMIX_RANK", "ROTORTRIM_RESULT", "ROTORTRIM_USER_SETTING"}) {
+    unsetenv(v);
+  }
   ASSERT_TRUE(r.ok()) << r.error();
   EXPECT_EQ(r.evaluation_id(), "t1-00007");
   EXPECT_DOUBLE_EQ(r.loads().cfx(), -1e-4);
@@ -126,6 +132,9 @@ TEST_F(ExternalSolverTest, WritesTheRequestRunsInItsDirectoryAndReadsTheLoads) {
               HasSubstr("ROTORTRIM_REQUEST=" + options_.work_root + "/t1-00007.2/request.json"));
   EXPECT_THAT(env, HasSubstr("ROTORTRIM_RESULT=" + options_.work_root + "/t1-00007.2/result.json"));
   EXPECT_THAT(env, Not(HasSubstr("OMPI_COMM_WORLD_RANK")));
+  EXPECT_THAT(env, Not(HasSubstr("PMIX_RANK")));
+  EXPECT_THAT(env, Not(HasSubstr("/stale/")));
+  EXPECT_THAT(env, HasSubstr("ROTORTRIM_USER_SETTING=kept\n"));
   EXPECT_EQ(Directories(), 0);  // removed after a success
 }
 
