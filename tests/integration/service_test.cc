@@ -329,17 +329,8 @@ TEST_F(ServiceTest, ExternalSolverLayerTrimsAsTheBuiltInModelAndIsReused) {
 // A job whose external solver no connected worker has says so to its
 // watchers, waits, and runs when a worker with that solver connects.
 TEST_F(ServiceTest, ExternalLayerWaitsVisiblyForAWorkerWithItsSolver) {
-  std::string text = kForwardCase;
-  const std::string layer =
-      "  - {model: actuator, inflow: uniform, radial: 24, azimuthal: 36, jacobian_step: 0.1, "
-      "max_iterations: 20}\n";
-  const size_t at = text.find(layer);
-  ASSERT_NE(at, std::string::npos);
-  text.replace(at, layer.size(),
-               "  - {model: external, solver: bemt, settings: {model: actuator, radial: 24, "
-               "azimuthal: 36}}\n");
   const std::string path = dir_ + "/external.yaml";
-  std::ofstream(path) << text;
+  std::ofstream(path) << ExternalForwardCase("bemt");
   const std::string addr = StartTrimd(1);  // its worker has no external solver
   RunResult submit = RunCommand({kTrimctl, "--server", addr, "submit", path});
   ASSERT_EQ(submit.exit_code, 0) << submit.output;

@@ -73,44 +73,66 @@ class SlurmTest : public ::testing::Test {
     return id;
   }
 
-  std::string dir_, case_path_;
+  // Submits trimd.sbatch and trim-worker.sbatch (with `worker_args`, and
+  // ROTORTRIM_EXTERNAL = `external` if not empty; `extra_env` is appended to
+  // --export) and waits for trimd's address; returns the worker's job id
+  // ("" on failure, with the failure recorded).
+  std::string SubmitTrimdAndWorker(const std::vector<std::string>& worker_args,
+                                   const std::string& external, const std::string& extra_env = "") {
+    const std::string env = "--export=ALL,ROTORTRIM_DIR=" + dir_ + ",ROTORTRIM_BIN=" + kBin +
+                            ",ROTORTRIM_ADVERTISE_HOST=127.0.0.1,TRIMD_FILE=" + dir_ +
+                            "/trimd.address" + extra_env;
+    const std::string trimd_job =
+        Submit({env, "--time=10", "--output=" + dir_ + "/trimd-%j.out", kDeploy + "/trimd.sbatch"});
+    // sbatch takes the solver from the environment (--export=ALL): a command
+    // may hold commas, which --export=VAR=... would split.
+    if (!external.empty()) setenv("ROTORTRIM_EXTERNAL", external.c_str(), 1);
+    std::vector<std::string> args = {env, "--time=10", "--output=" + dir_ + "/worker-%j.out"};
+    args.insert(args.end(), worker_args.begin(), worker_args.end());
+    args.push_back(kDeploy + "/trim-worker.sbatch");
+    const std::string worker_job = Submit(args);
+    unsetenv("ROTORTRIM_EXTERNAL");
+    const std::string address_file = dir_ + "/trimd.address";
+    if (trimd_job.empty() || !WaitFor([&] { return std::filesystem::exists(address_file); }, 60)) {
+      ADD_FAILURE() << "trimd's Slurm job wrote no address";
+      return "";
+    }
+    std::getline(std::ifstream(address_file), address_);
+    return worker_job;
+  }
+
+  // Trims `case_path` with trimctl submit --watch against the Slurm trimd,
+  // checks that the one worker is the Slurm job with `ranks` ranks, and
+  // returns the job's evaluations (trimctl evals --format json).
+  nlohmann::json TrimAndListEvaluations(const std::string& case_path, const std::string& worker_job,
+                                        int ranks) {
+    RunResult submit =
+        RunCommand({kTrimctl, "--server", address_, "submit", case_path, "--watch"}, true);
+    EXPECT_EQ(submit.exit_code, 0) << submit.output;
+    const std::string job_id = submit.output.substr(0, submit.output.find('\n'));
+    RunResult workers = RunCommand({kTrimctl, "--server", address_, "workers", "--format", "json"});
+    EXPECT_EQ(workers.exit_code, 0);
+    const nlohmann::json w = nlohmann::json::parse(workers.output);
+    EXPECT_EQ(w.size(), 1u) << workers.output;
+    if (w.size() == 1) {
+      EXPECT_EQ(w[0]["name"], "slurm-" + worker_job);
+      EXPECT_EQ(w[0]["ranks"], ranks);
+    }
+    RunResult evals =
+        RunCommand({kTrimctl, "--server", address_, "evals", "--job", job_id, "--format", "json"});
+    EXPECT_EQ(evals.exit_code, 0);
+    return nlohmann::json::parse(evals.output);
+  }
+
+  std::string dir_, case_path_, address_;
   std::vector<std::string> jobs_;
 };
 
 TEST_F(SlurmTest, TrimdAndAnMpiWorkerAsSlurmJobsTrimACase) {
-  const std::string env = "--export=ALL,ROTORTRIM_DIR=" + dir_ + ",ROTORTRIM_BIN=" + kBin +
-                          ",ROTORTRIM_ADVERTISE_HOST=127.0.0.1,TRIMD_FILE=" + dir_ +
-                          "/trimd.address";
-  const std::string trimd_job =
-      Submit({env, "--time=10", "--output=" + dir_ + "/trimd-%j.out", kDeploy + "/trimd.sbatch"});
-  const std::string worker_job =
-      Submit({env, "--ntasks=2", "--time=10", "--output=" + dir_ + "/worker-%j.out",
-              kDeploy + "/trim-worker.sbatch"});
-  ASSERT_FALSE(trimd_job.empty());
+  const std::string worker_job = SubmitTrimdAndWorker({"--ntasks=2"}, "");
   ASSERT_FALSE(worker_job.empty());
-  const std::string address_file = dir_ + "/trimd.address";
-  ASSERT_TRUE(WaitFor([&] { return std::filesystem::exists(address_file); }, 60))
-      << "trimd's Slurm job wrote no address";
-  std::string address;
-  std::getline(std::ifstream(address_file), address);
-
   // Queued until the Slurm worker connects, then computed by it.
-  RunResult submit =
-      RunCommand({kTrimctl, "--server", address, "submit", case_path_, "--watch"}, true);
-  ASSERT_EQ(submit.exit_code, 0) << submit.output;
-  const std::string job_id = submit.output.substr(0, submit.output.find('\n'));
-
-  RunResult workers = RunCommand({kTrimctl, "--server", address, "workers", "--format", "json"});
-  ASSERT_EQ(workers.exit_code, 0);
-  const nlohmann::json w = nlohmann::json::parse(workers.output);
-  ASSERT_EQ(w.size(), 1u) << workers.output;
-  EXPECT_EQ(w[0]["name"], "slurm-" + worker_job);
-  EXPECT_EQ(w[0]["ranks"], 2);
-
-  RunResult evals =
-      RunCommand({kTrimctl, "--server", address, "evals", "--job", job_id, "--format", "json"});
-  ASSERT_EQ(evals.exit_code, 0);
-  const nlohmann::json e = nlohmann::json::parse(evals.output);
+  const nlohmann::json e = TrimAndListEvaluations(case_path_, worker_job, 2);
   ASSERT_GT(e.size(), 3u);
   for (const auto& row : e) EXPECT_EQ(row["worker"], "slurm-" + worker_job);
 }
@@ -119,47 +141,13 @@ TEST_F(SlurmTest, TrimdAndAnMpiWorkerAsSlurmJobsTrimACase) {
 // process in the batch shell, its solver trim-eval, computing an external
 // layer that trimd (another Slurm job) dispatches to it.
 TEST_F(SlurmTest, AnExternalSolverWorkerAsASlurmJobComputesAnExternalLayer) {
-  std::string text = kForwardCase;
-  const std::string layer =
-      "  - {model: actuator, inflow: uniform, radial: 24, azimuthal: 36, jacobian_step: 0.1, "
-      "max_iterations: 20}\n";
-  const size_t at = text.find(layer);
-  ASSERT_NE(at, std::string::npos);
-  text.replace(at, layer.size(),
-               "  - {model: external, solver: bemt, settings: {model: actuator, radial: 24, "
-               "azimuthal: 36}}\n");
   const std::string path = dir_ + "/external.yaml";
-  std::ofstream(path) << text;
-  const std::string env = "--export=ALL,ROTORTRIM_DIR=" + dir_ + ",ROTORTRIM_BIN=" + kBin +
-                          ",ROTORTRIM_ADVERTISE_HOST=127.0.0.1,TRIMD_FILE=" + dir_ +
-                          "/trimd.address,ROTORTRIM_EXTERNAL_DIR=" + dir_ + "/external";
-  // sbatch takes the solver from the environment (--export=ALL): a command
-  // may hold commas, which --export=VAR=... would split.
-  setenv("ROTORTRIM_EXTERNAL", ("bemt=" + kBin + "/trim-eval").c_str(), 1);
-  const std::string trimd_job =
-      Submit({env, "--time=10", "--output=" + dir_ + "/trimd-%j.out", kDeploy + "/trimd.sbatch"});
+  std::ofstream(path) << ExternalForwardCase("bemt");
   const std::string worker_job =
-      Submit({env, "--ntasks=1", "--time=10", "--output=" + dir_ + "/worker-%j.out",
-              kDeploy + "/trim-worker.sbatch"});
-  unsetenv("ROTORTRIM_EXTERNAL");
-  ASSERT_FALSE(trimd_job.empty());
+      SubmitTrimdAndWorker({"--ntasks=1"}, "bemt=" + kBin + "/trim-eval",
+                           ",ROTORTRIM_EXTERNAL_DIR=" + dir_ + "/external");
   ASSERT_FALSE(worker_job.empty());
-  const std::string address_file = dir_ + "/trimd.address";
-  ASSERT_TRUE(WaitFor([&] { return std::filesystem::exists(address_file); }, 60))
-      << "trimd's Slurm job wrote no address";
-  std::string address;
-  std::getline(std::ifstream(address_file), address);
-  RunResult submit = RunCommand({kTrimctl, "--server", address, "submit", path, "--watch"}, true);
-  ASSERT_EQ(submit.exit_code, 0) << submit.output;
-  const std::string job_id = submit.output.substr(0, submit.output.find('\n'));
-  RunResult workers = RunCommand({kTrimctl, "--server", address, "workers", "--format", "json"});
-  const nlohmann::json w = nlohmann::json::parse(workers.output);
-  ASSERT_EQ(w.size(), 1u) << workers.output;
-  EXPECT_EQ(w[0]["name"], "slurm-" + worker_job);
-  EXPECT_EQ(w[0]["ranks"], 1);
-  RunResult evals =
-      RunCommand({kTrimctl, "--server", address, "evals", "--job", job_id, "--format", "json"});
-  const nlohmann::json e = nlohmann::json::parse(evals.output);
+  const nlohmann::json e = TrimAndListEvaluations(path, worker_job, 1);
   ASSERT_GT(e.size(), 3u);
   for (const auto& row : e) {
     EXPECT_EQ(row["worker"], "slurm-" + worker_job);

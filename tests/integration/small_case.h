@@ -36,6 +36,19 @@ layers:
   - {model: actuator, inflow: uniform, radial: 24, azimuthal: 36, jacobian_step: 0.1, max_iterations: 20}
 )yaml";
 
+// kForwardCase with its layer run by the external solver `solver` (trim-eval
+// registered under that name runs the same actuator model).
+inline std::string ExternalForwardCase(const std::string& solver) {
+  std::string text = kForwardCase;
+  const std::string layer =
+      "  - {model: actuator, inflow: uniform, radial: 24, azimuthal: 36, jacobian_step: 0.1, "
+      "max_iterations: 20}\n";
+  text.replace(text.find(layer), layer.size(),
+               "  - {model: external, solver: " + solver +
+                   ", settings: {model: actuator, radial: 24, azimuthal: 36}}\n");
+  return text;
+}
+
 inline void FillSmallCase(v1::Case* c, const std::string& name, double advance_ratio) {
   c->set_name(name);
   c->mutable_flight()->set_advance_ratio(advance_ratio);
