@@ -339,6 +339,7 @@ nlohmann::ordered_json WorkersToJson(const std::vector<v1::WorkerInfo>& workers)
   for (const auto& w : workers) {
     arr.push_back({{"name", w.name()},
                    {"ranks", w.ranks()},
+                   {"models", std::vector<std::string>(w.models().begin(), w.models().end())},
                    {"busy", w.busy()},
                    {"evaluations_done", w.evaluations_done()},
                    {"build_id", w.build_id()},

@@ -35,7 +35,8 @@ int main(int argc, char** argv) {
                  "an external solver NAME=COMMAND of the local workers (repeatable; "
                  "docs/external_solvers.md)")
       ->expected(1)
-      ->allow_extra_args(false);
+      ->allow_extra_args(false)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   CLI11_PARSE(app, argc, argv);
 
   // Signals are taken synchronously by the main thread; block them first so

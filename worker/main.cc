@@ -69,7 +69,8 @@ int main(int argc, char** argv) {
                  "register an external flow solver NAME=COMMAND (repeatable; "
                  "docs/external_solvers.md)")
       ->expected(1)
-      ->allow_extra_args(false);
+      ->allow_extra_args(false)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   rotortrim::worker::ExternalOptions external;
   {
     const char* tmp = std::getenv("TMPDIR");

@@ -345,7 +345,8 @@ TEST_F(ServiceTest, ExternalLayerWaitsVisiblyForAWorkerWithItsSolver) {
   Process worker({"/usr/bin/mpirun", "--oversubscribe", "--bind-to", "none", "--mca",
                   "btl_vader_single_copy_mechanism", "none", "-np", "1", WORKER_PATH,
                   "--coordinator", addr, "--name", "with-bemt", "--exit-on-disconnect",
-                  "--external", std::string("bemt=") + TRIM_EVAL_PATH});
+                  "--external", "spare=/bin/false", "--external",
+                  std::string("bemt=") + TRIM_EVAL_PATH});
   const std::string rest = watch.ReadAll();
   EXPECT_EQ(watch.Wait(), 0) << rest;
   EXPECT_NE(rest.find("converged"), std::string::npos) << rest;
@@ -353,6 +354,16 @@ TEST_F(ServiceTest, ExternalLayerWaitsVisiblyForAWorkerWithItsSolver) {
   const auto job = nlohmann::json::parse(show.output);
   EXPECT_EQ(job["status"], "converged");
   EXPECT_EQ(job["layers"][0]["model"], "external:bemt");
+  RunResult workers = RunCommand({kTrimctl, "--server", addr, "workers", "--format", "json"});
+  const auto w = nlohmann::json::parse(workers.output);
+  bool found = false;
+  for (const auto& row : w) {
+    if (row["name"] != "with-bemt") continue;
+    found = true;
+    EXPECT_EQ(row["models"], nlohmann::json::parse(R"(["actuator", "unsteady", "analytic",
+                                                       "external:spare", "external:bemt"])"));
+  }
+  EXPECT_TRUE(found) << workers.output;
   StopTrimd();  // the worker exits with the coordinator's stream
   EXPECT_EQ(worker.Wait(), 0);
 }
