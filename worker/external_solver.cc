@@ -46,16 +46,19 @@ std::string LogTail(const fs::path& log, size_t max_chars = 600) {
 // The child's environment: ours without the MPI launcher's variables (so the
 // command may start an MPI job of its own; the user's permission to run
 // Open MPI as root is kept) plus the protocol's paths.
-std::vector<std::string> ChildEnvironment(const fs::path& dir, const std::string& evaluation_id) {
+std::vector<std::string> ChildEnvironment(const fs::path& dir, const std::string& evaluation_id,
+                                          const std::string& nearest_id) {
   std::vector<std::string> env;
   for (char** e = environ; e && *e; ++e) {
     const absl::string_view v(*e);
     const bool launch =
         (absl::StartsWith(v, "OMPI_") && !absl::StartsWith(v, "OMPI_ALLOW_RUN_AS_ROOT")) ||
         absl::StartsWith(v, "PMIX_") || absl::StartsWith(v, "PMI_");
-    const bool protocol =
-        absl::StartsWith(v, "ROTORTRIM_WORKDIR=") || absl::StartsWith(v, "ROTORTRIM_REQUEST=") ||
-        absl::StartsWith(v, "ROTORTRIM_RESULT=") || absl::StartsWith(v, "ROTORTRIM_EVALUATION_ID=");
+    const bool protocol = absl::StartsWith(v, "ROTORTRIM_WORKDIR=") ||
+                          absl::StartsWith(v, "ROTORTRIM_REQUEST=") ||
+                          absl::StartsWith(v, "ROTORTRIM_RESULT=") ||
+                          absl::StartsWith(v, "ROTORTRIM_EVALUATION_ID=") ||
+                          absl::StartsWith(v, "ROTORTRIM_NEAREST_ID=");
     if (launch || protocol) continue;
     env.emplace_back(*e);
   }
@@ -63,6 +66,7 @@ std::vector<std::string> ChildEnvironment(const fs::path& dir, const std::string
   env.push_back("ROTORTRIM_REQUEST=" + (dir / "request.json").string());
   env.push_back("ROTORTRIM_RESULT=" + (dir / "result.json").string());
   env.push_back("ROTORTRIM_EVALUATION_ID=" + evaluation_id);
+  if (!nearest_id.empty()) env.push_back("ROTORTRIM_NEAREST_ID=" + nearest_id);
   return env;
 }
 
@@ -215,6 +219,7 @@ v1::EvaluationResult EvaluateExternal(const v1::Assignment& a, const ExternalOpt
   *request.mutable_settings() = a.layer().external().settings();
   *request.mutable_case_() = a.case_();
   *request.mutable_controls() = a.controls();
+  if (a.has_nearest()) *request.mutable_nearest() = a.nearest();
   std::string json;
   google::protobuf::util::JsonPrintOptions print;
   print.add_whitespace = true;
@@ -228,7 +233,8 @@ v1::EvaluationResult EvaluateExternal(const v1::Assignment& a, const ExternalOpt
   }
 
   absl::StatusOr<pid_t> pid =
-      Spawn(solver->command, *dir, ChildEnvironment(*dir, a.evaluation_id()));
+      Spawn(solver->command, *dir,
+            ChildEnvironment(*dir, a.evaluation_id(), a.nearest().evaluation_id()));
   if (!pid.ok()) return fail(absl::StrCat(who, ": ", pid.status().message()));
   const int pidfd = static_cast<int>(syscall(SYS_pidfd_open, *pid, 0));
   int status = 0;

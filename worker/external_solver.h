@@ -5,8 +5,9 @@
 //   DIR/result.json   written by the command (v1::ExternalResult)
 //   DIR/solver.log    the command's stdout and stderr
 // The command runs under /bin/sh -c in DIR, in a process group of its own,
-// with ROTORTRIM_REQUEST, ROTORTRIM_RESULT, ROTORTRIM_WORKDIR and
-// ROTORTRIM_EVALUATION_ID set. A cancelled evaluation (coordinator cancel,
+// with ROTORTRIM_REQUEST, ROTORTRIM_RESULT, ROTORTRIM_WORKDIR,
+// ROTORTRIM_EVALUATION_ID and, when the coordinator sent one, the restart
+// hint ROTORTRIM_NEAREST_ID (Assignment.nearest) set. A cancelled evaluation (coordinator cancel,
 // deadline, worker stopping) sends SIGTERM to the group, then SIGKILL after
 // `kill_grace`. DIR is removed after a success and kept after a failure (its
 // path is in the message). Protocol: docs/external_solvers.md.

@@ -74,6 +74,35 @@ v1::EvaluationResult ResultFromRow(const v1::Evaluation& row) {
   return r;
 }
 
+// Largest |difference| of the controls two evaluations both name, deg.
+double ControlDistanceDeg(const google::protobuf::RepeatedPtrField<v1::ControlValue>& a,
+                          const google::protobuf::RepeatedPtrField<v1::ControlValue>& b) {
+  double d = 0;
+  for (const v1::ControlValue& x : a) {
+    for (const v1::ControlValue& y : b) {
+      if (x.name() == y.name()) d = std::max(d, std::abs(x.value_deg() - y.value_deg()));
+    }
+  }
+  return d;
+}
+
+// The finished evaluation of e's layer nearest to e's controls (the latest
+// of equals), or null.
+template <typename Done>
+const Done* Nearest(const std::vector<Done>& done, const v1::Evaluation& e) {
+  const Done* best = nullptr;
+  double best_distance = 0;
+  for (const Done& d : done) {
+    if (d.layer != e.layer()) continue;
+    const double distance = ControlDistanceDeg(d.controls, e.controls());
+    if (best == nullptr || distance <= best_distance) {
+      best = &d;
+      best_distance = distance;
+    }
+  }
+  return best;
+}
+
 }  // namespace
 
 JobManager::~JobManager() { Shutdown(); }
@@ -287,6 +316,9 @@ void JobManager::Finished(const std::shared_ptr<JobState>& state, v1::Evaluation
   std::lock_guard lock(state->mu);
   ++state->done;
   if (cache_hit) ++state->cache_hits;
+  state->finished_evaluations.push_back(
+      {e.layer(), e.source_evaluation_id().empty() ? e.id() : e.source_evaluation_id(),
+       e.controls()});
   v1::JobEvent je;
   je.set_kind(v1::JobEvent::KIND_EVALUATION_FINISHED);
   je.set_layer(e.layer());
@@ -406,6 +438,15 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
   *a.mutable_case_() = state->job.request().case_();
   *a.mutable_layer() = e->settings();
   *a.mutable_controls() = e->controls();
+  if (e->settings().model() == "external") {
+    std::lock_guard lock(state->mu);
+    if (const JobState::Done* n = Nearest(state->finished_evaluations, *e)) {
+      v1::ExternalNearest* out = a.mutable_nearest();
+      out->set_evaluation_id(n->run_id);
+      *out->mutable_controls() = n->controls;
+      out->set_distance_deg(ControlDistanceDeg(n->controls, e->controls()));
+    }
+  }
   if (!pool_->OffersModel(task.model)) {
     std::lock_guard lock(state->mu);
     if (state->waiting_noticed.insert(task.model).second) {

@@ -60,6 +60,14 @@ class JobManager {
     std::atomic<bool> cancel{false};
     bool resumed = false;                   // restarted from the store: replay its own rows
     std::set<std::string> waiting_noticed;  // models a KIND_WAITING event was sent for
+    // Finished evaluations (layer, the id of the run that computed it,
+    // controls): the restart hint of external solvers.
+    struct Done {
+      int layer;
+      std::string run_id;
+      google::protobuf::RepeatedPtrField<v1::ControlValue> controls;
+    };
+    std::vector<Done> finished_evaluations;
     std::thread thread;
   };
 

@@ -5,11 +5,13 @@
 #include <signal.h>
 #include <sqlite3.h>
 #include <stdlib.h>
+#include <sys/stat.h>
 
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "rotortrim/v1/trim.grpc.pb.h"
 #include "tests/integration/process.h"
@@ -331,6 +333,12 @@ TEST_F(ServiceTest, ExternalSolverLayerTrimsAsTheBuiltInModelAndIsReused) {
 TEST_F(ServiceTest, ExternalLayerWaitsVisiblyForAWorkerWithItsSolver) {
   const std::string path = dir_ + "/external.yaml";
   std::ofstream(path) << ExternalForwardCase("bemt");
+  // The solver logs each run and its restart hint, then runs trim-eval.
+  const std::string solver = dir_ + "/bemt.sh", runs = dir_ + "/runs.log";
+  std::ofstream(solver)
+      << "#!/bin/sh\necho \"$ROTORTRIM_EVALUATION_ID ${ROTORTRIM_NEAREST_ID:-none}\" >> " << runs
+      << "\nexec " << TRIM_EVAL_PATH << "\n";
+  ASSERT_EQ(chmod(solver.c_str(), 0755), 0);
   const std::string addr = StartTrimd(1);  // its worker has no external solver
   RunResult submit = RunCommand({kTrimctl, "--server", addr, "submit", path});
   ASSERT_EQ(submit.exit_code, 0) << submit.output;
@@ -345,8 +353,7 @@ TEST_F(ServiceTest, ExternalLayerWaitsVisiblyForAWorkerWithItsSolver) {
   Process worker({"/usr/bin/mpirun", "--oversubscribe", "--bind-to", "none", "--mca",
                   "btl_vader_single_copy_mechanism", "none", "-np", "1", WORKER_PATH,
                   "--coordinator", addr, "--name", "with-bemt", "--exit-on-disconnect",
-                  "--external", "spare=/bin/false", "--external",
-                  std::string("bemt=") + TRIM_EVAL_PATH});
+                  "--external", "spare=/bin/false", "--external", "bemt=" + solver});
   const std::string rest = watch.ReadAll();
   EXPECT_EQ(watch.Wait(), 0) << rest;
   EXPECT_NE(rest.find("converged"), std::string::npos) << rest;
@@ -364,8 +371,28 @@ TEST_F(ServiceTest, ExternalLayerWaitsVisiblyForAWorkerWithItsSolver) {
                                                        "external:spare", "external:bemt"])"));
   }
   EXPECT_TRUE(found) << workers.output;
+  // Restart hints: none in the first batch (nothing has finished), then
+  // always a run computed before.
+  std::ifstream log(runs);
+  std::set<std::string> computed;
+  std::string id_run, nearest;
+  int lines = 0, hinted = 0;
+  while (log >> id_run >> nearest) {
+    if (++lines <= 4) {
+      EXPECT_EQ(nearest, "none") << id_run;  // N + 1 = 4 at once
+    }
+    if (nearest != "none") {
+      ++hinted;
+      EXPECT_TRUE(computed.count(nearest)) << id_run << " hinted at " << nearest;
+    }
+    computed.insert(id_run);
+  }
+  EXPECT_GT(lines, 4);
+  EXPECT_EQ(hinted, lines - 4);
   StopTrimd();  // the worker exits with the coordinator's stream
-  EXPECT_EQ(worker.Wait(), 0);
+  // It exits once the stream ends (its exit status is not checked: under
+  // LeakSanitizer, Open MPI's unloaded plugins report leaks at exit).
+  worker.Wait();
 }
 
 // The unsteady model splits its wake-node velocities over the ranks: the

@@ -95,7 +95,11 @@ TEST_F(ExternalSolverTest, WritesTheRequestRunsInItsDirectoryAndReadsTheLoads) {
   setenv("PMIX_RANK", "0", 1);
   setenv("ROTORTRIM_RESULT", "/stale/result.json", 1);  // replaced
   setenv("ROTORTRIM_USER_SETTING", "kept", 1);
-  const v1::EvaluationResult r = EvaluateExternal(Assignment("cfd"), options_);
+  v1::Assignment a = Assignment("cfd");
+  a.mutable_nearest()->set_evaluation_id("t1-00003");
+  a.mutable_nearest()->set_distance_deg(0.1);
+  *a.mutable_nearest()->add_controls() = a.controls(0);
+  const v1::EvaluationResult r = EvaluateExternal(a, options_);
   for (const char* v :
        {"OMPI_COMM_WORLD_RANK", "PMIX_RANK", "ROTORTRIM_RESULT", "ROTORTRIM_USER_SETTING"}) {
     unsetenv(v);
@@ -121,6 +125,9 @@ TEST_F(ExternalSolverTest, WritesTheRequestRunsInItsDirectoryAndReadsTheLoads) {
   ASSERT_EQ(request.controls_size(), 2);
   EXPECT_EQ(request.controls(0).name(), "main.theta0");
   EXPECT_DOUBLE_EQ(request.controls(0).value_deg(), 8.25);
+  EXPECT_EQ(request.nearest().evaluation_id(), "t1-00003");
+  EXPECT_DOUBLE_EQ(request.nearest().distance_deg(), 0.1);
+  ASSERT_EQ(request.nearest().controls_size(), 1);
   // Zero values are written out too (a solver need not know proto3 defaults).
   EXPECT_THAT(Read(seen / "request.json"), HasSubstr("\"value_deg\": 0"));
 
@@ -128,6 +135,7 @@ TEST_F(ExternalSolverTest, WritesTheRequestRunsInItsDirectoryAndReadsTheLoads) {
   EXPECT_THAT(dir, HasSubstr(options_.work_root + "/t1-00007.2"));
   const std::string env = Read(seen / "env");
   EXPECT_THAT(env, HasSubstr("ROTORTRIM_EVALUATION_ID=t1-00007\n"));
+  EXPECT_THAT(env, HasSubstr("ROTORTRIM_NEAREST_ID=t1-00003\n"));
   EXPECT_THAT(env,
               HasSubstr("ROTORTRIM_REQUEST=" + options_.work_root + "/t1-00007.2/request.json"));
   EXPECT_THAT(env, HasSubstr("ROTORTRIM_RESULT=" + options_.work_root + "/t1-00007.2/result.json"));
