@@ -74,6 +74,18 @@ std::string Prefix(const Run& run, int i) {
 }
 
 // The starting controls of point i from the converged points before it in its chain.
+// The job of the last converged point before i in its chain ("" if none):
+// its evaluations are the restart hints of point i's external solvers.
+std::string PreviousConvergedJob(const Run& run, int i) {
+  std::string job;
+  for (int j : run.plan->chains[run.plan->points[i].chain]) {
+    if (j == i) break;
+    const PointRecord& r = run.state.points[j];
+    if (r.state == PointState::kFinished && r.status == "converged") job = r.job_id;
+  }
+  return job;
+}
+
 void ChooseStart(Run& run, int i, PointRecord* rec) {
   const SweepPoint& point = run.plan->points[i];
   if (!run.options->continuation) return;
@@ -214,6 +226,10 @@ void RunPoint(Run& run, int i) {
       v1::Layer* layer = req.mutable_layers(static_cast<int>(k));
       for (double v : rec.layer_starts[k].shift_deg) layer->add_start_shift_deg(v);
       for (double v : rec.layer_starts[k].jacobian_per_deg) layer->add_initial_jacobian_per_deg(v);
+    }
+    {
+      std::lock_guard<std::mutex> lock(run.mu);
+      req.set_hint_job_id(PreviousConvergedJob(run, i));
     }
     grpc::ClientContext ctx;
     SetDeadline(ctx);

@@ -118,6 +118,9 @@ absl::StatusOr<std::string> JobManager::Submit(const v1::TrimRequest& request) {
   absl::StatusOr<convert::ValidatedRequest> valid = convert::ValidateRequest(request);
   if (!valid.ok()) return valid.status();
   auto state = std::make_shared<JobState>();
+  // Hints only: an unknown job (another store's) gives none, and a failure
+  // to read them changes no result.
+  if (!request.hint_job_id().empty()) (void)SeedHints(request.hint_job_id(), state.get());
   v1::Job& job = state->job;
   // Ids are time-sortable with 32 random bits; a collision with a known job
   // (this trimd's or the store's) draws again.
@@ -137,6 +140,25 @@ absl::StatusOr<std::string> JobManager::Submit(const v1::TrimRequest& request) {
   const std::string id = job.id();
   Start(std::move(state));
   return id;
+}
+
+absl::Status JobManager::SeedHints(const std::string& job_id, JobState* state) {
+  store_->Flush();  // its last evaluations may still be queued for the store
+  store::EvaluationFilter filter;
+  filter.job_id = job_id;
+  filter.status = v1::EVALUATION_STATUS_DONE;
+  std::string token;
+  do {
+    absl::StatusOr<store::EvaluationPage> page = store_->QueryEvaluations(filter, 500, token);
+    if (!page.ok()) return page.status();
+    for (const v1::Evaluation& e : page->evaluations) {
+      state->finished_evaluations.push_back(
+          {e.layer(), e.source_evaluation_id().empty() ? e.id() : e.source_evaluation_id(),
+           e.controls()});
+    }
+    token = page->next_page_token;
+  } while (!token.empty());
+  return absl::OkStatus();
 }
 
 void JobManager::Start(std::shared_ptr<JobState> state) {
@@ -288,6 +310,9 @@ absl::Status JobManager::ResumeUnfinished() {
     state->job.set_status(v1::JOB_STATUS_QUEUED);
     state->job.set_message("resumed after a trimd restart");
     state->resumed = true;
+    if (const std::string& hint = state->job.request().hint_job_id(); !hint.empty()) {
+      (void)SeedHints(hint, state.get());  // hints only: a failure changes no result
+    }
     // The job is run again from its start: it asks for the same evaluations
     // in the same order (same ids), and every one that finished before the
     // restart is taken from the store, so only those in flight are redone.

@@ -76,6 +76,9 @@ class JobManager {
       std::function<void(absl::StatusOr<v1::EvaluationResult>, const std::string& leader_id)>;
 
   void Start(std::shared_ptr<JobState> state);
+  // Adds the finished evaluations of job `job_id` (from the store) to the
+  // restart hints of `state` (TrimRequest.hint_job_id).
+  absl::Status SeedHints(const std::string& job_id, JobState* state);
   // One evaluation of a job: replayed from the store after a restart, reused
   // from a finished evaluation with the same content key, joined to an
   // identical one in flight, or dispatched. Calls `done` exactly once.

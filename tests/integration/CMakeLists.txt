@@ -33,8 +33,8 @@ target_include_directories(sweep_service_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(sweep_service_test PRIVATE rotortrim_proto nlohmann_json::nlohmann_json
   GTest::gtest_main)
 target_compile_definitions(sweep_service_test PRIVATE TRIMCTL_PATH="$<TARGET_FILE:trimctl>"
-  TRIMD_PATH="$<TARGET_FILE:trimd>")
-add_dependencies(sweep_service_test trimd trimctl trim-worker)
+  TRIMD_PATH="$<TARGET_FILE:trimd>" TRIM_EVAL_PATH="$<TARGET_FILE:trim-eval>")
+add_dependencies(sweep_service_test trimd trimctl trim-worker trim-eval)
 gtest_discover_tests(sweep_service_test PROPERTIES LABELS service TIMEOUT 300)
 
 # Needs the one-node Slurm cluster of scripts/slurm-local (SLURM_CONF).

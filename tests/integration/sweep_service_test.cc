@@ -7,10 +7,13 @@
 #include <signal.h>
 #include <stdlib.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "tests/integration/process.h"
@@ -291,6 +294,41 @@ TEST_F(SweepServiceTest, WarmLayersStartFromThePreviousPointsShiftAndJacobian) {
   }
   trimd.Signal(SIGTERM);
   EXPECT_EQ(trimd.Wait(), 0);
+}
+
+// An external layer over a sweep: each point's first runs restart from the
+// previous point's evaluations (TrimRequest.hint_job_id), later ones from
+// the point's own.
+TEST_F(SweepServiceTest, ExternalSolverRunsOfAPointAreHintedAtThePreviousPoint) {
+  std::ofstream(case_path_) << ExternalForwardCase("bemt");
+  const std::string solver = dir_ + "/bemt.sh", runs = dir_ + "/runs.log";
+  std::ofstream(solver)
+      << "#!/bin/sh\necho \"$ROTORTRIM_EVALUATION_ID ${ROTORTRIM_NEAREST_ID:-none}\" >> " << runs
+      << "\nexec " << TRIM_EVAL_PATH << "\n";
+  ASSERT_EQ(chmod(solver.c_str(), 0755), 0);
+  RunResult r = RunCommand(Sweep({"--vary", "flight.advance_ratio=0.1,0.2", "--external",
+                                  "bemt=" + solver, "--quiet", "--format", "json"}));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json points = nlohmann::json::parse(r.output);
+  ASSERT_EQ(points.size(), 2u);
+  const std::string first = points[0]["job"], second = points[1]["job"];
+  std::map<std::string, std::vector<std::string>> hints;  // job -> hints in run order
+  std::set<std::string> computed;                         // runs logged so far
+  std::ifstream log(runs);
+  for (std::string id, nearest; log >> id >> nearest;) {
+    const std::string job = id.substr(0, id.rfind('-'));
+    if (hints[job].size() >= 4) {
+      EXPECT_TRUE(computed.count(nearest)) << id << " hinted at " << nearest;
+    }
+    hints[job].push_back(nearest);
+    computed.insert(id);
+  }
+  ASSERT_GE(hints[first].size(), 4u);
+  ASSERT_GE(hints[second].size(), 4u);
+  for (int k = 0; k < 4; ++k) {  // the first batch (N + 1 = 4), before any run of the point ends
+    EXPECT_EQ(hints[first][k], "none") << k;
+    EXPECT_EQ(hints[second][k].rfind(first + "-", 0), 0u) << hints[second][k];
+  }
 }
 
 }  // namespace
