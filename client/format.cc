@@ -4,6 +4,7 @@
 #include <ctime>
 #include <optional>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
@@ -65,6 +66,13 @@ std::string ControlsCompact(const v1::Evaluation& e) {
 
 std::string PeriodicityWarning(int layer, const v1::LayerSummary& l) {
   if (l.not_periodic_evaluations() == 0) return "";
+  if (absl::StartsWith(l.model(), "external:")) {
+    return absl::StrFormat(
+        "warning: layer %d (%s): %d of %d evaluations ended before the solver reported them "
+        "periodic (largest change between its last two revolutions %.2g): their loads carry "
+        "that error; let the solver run longer",
+        layer + 1, l.model(), l.not_periodic_evaluations(), l.evaluations(), l.max_last_change());
+  }
   return absl::StrFormat(
       "warning: layer %d (%s): %d of %d evaluations stopped at max_revolutions before they were "
       "periodic (largest change between the last two revolutions %.2g): their loads carry that "

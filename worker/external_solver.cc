@@ -299,6 +299,7 @@ v1::EvaluationResult EvaluateExternal(const v1::Assignment& a, const ExternalOpt
   }
   *out.mutable_loads() = result.loads();
   *out.mutable_rotor_loads() = result.rotor_loads();
+  if (result.has_unsteady()) *out.mutable_unsteady() = result.unsteady();
   out.set_ok(true);
   out.set_compute_seconds(
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());

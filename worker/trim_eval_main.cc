@@ -78,6 +78,7 @@ int main(int argc, char** argv) {
   if (r.ok()) {
     *result.mutable_loads() = r.loads();
     *result.mutable_rotor_loads() = r.rotor_loads();
+    if (r.has_unsteady()) *result.mutable_unsteady() = r.unsteady();
   } else {
     result.set_error(r.error());
   }

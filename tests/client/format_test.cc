@@ -56,5 +56,22 @@ TEST(EventLine, NamesPerRotorTargets) {
   EXPECT_THAT(line, HasSubstr(" CFY +1.000e-03 upper.CFY -2.000e-03"));
 }
 
+TEST(PeriodicityWarning, SaysWhoseMarchWasCutShort) {
+  v1::LayerSummary l;
+  l.set_evaluations(6);
+  EXPECT_EQ(PeriodicityWarning(1, l), "");
+  l.set_not_periodic_evaluations(2);
+  l.set_max_last_change(0.004);
+  l.set_model("unsteady");
+  EXPECT_THAT(PeriodicityWarning(1, l),
+              ::testing::StartsWith("warning: layer 2 (unsteady): 2 of 6 evaluations stopped at "
+                                    "max_revolutions before they were periodic"));
+  l.set_model("external:hmb3");
+  EXPECT_EQ(PeriodicityWarning(1, l),
+            "warning: layer 2 (external:hmb3): 2 of 6 evaluations ended before the solver "
+            "reported them periodic (largest change between its last two revolutions 0.004): "
+            "their loads carry that error; let the solver run longer");
+}
+
 }  // namespace
 }  // namespace rotortrim::client

@@ -320,6 +320,8 @@ TEST_F(ServiceTest, ExternalSolverLayerTrimsAsTheBuiltInModelAndIsReused) {
   ASSERT_EQ(b["layers"].size(), 2u);
   EXPECT_EQ(b["layers"][1]["model"], "external:fvw");
   EXPECT_EQ(b["layers"][1]["evaluations"], a["layers"][1]["evaluations"]);
+  // trim-eval passes the time march's report on: the same periodicity count.
+  EXPECT_EQ(b["layers"][1]["not_periodic_evaluations"], a["layers"][1]["not_periodic_evaluations"]);
   EXPECT_EQ(b["controls"], a["controls"]);
   EXPECT_EQ(b["loads"], a["loads"]);
   EXPECT_EQ(b["cache_hits"], 0);

@@ -82,7 +82,8 @@ class ExternalSolverTest : public ::testing::Test {
 
 constexpr const char* kResult =
     R"({"loads": {"cfx": -1e-4, "cfy": 0.0089, "cfz": 2.5e-5, "cmx": 1e-6, "cmy": -4e-4,)"
-    R"( "cmz": -2e-6}, "rotor_loads": [{"rotor": "main", "loads": {"cfy": 0.0089}, "ct": 0.009}]})";
+    R"( "cmz": -2e-6}, "rotor_loads": [{"rotor": "main", "loads": {"cfy": 0.0089}, "ct": 0.009}],)"
+    R"( "unsteady": {"revolutions": 12, "periodic": false, "last_change": 0.003}})";
 
 TEST_F(ExternalSolverTest, WritesTheRequestRunsInItsDirectoryAndReadsTheLoads) {
   const fs::path seen = root_ / "seen";
@@ -112,6 +113,10 @@ TEST_F(ExternalSolverTest, WritesTheRequestRunsInItsDirectoryAndReadsTheLoads) {
   ASSERT_EQ(r.rotor_loads_size(), 1);
   EXPECT_EQ(r.rotor_loads(0).rotor(), "main");
   EXPECT_DOUBLE_EQ(r.rotor_loads(0).ct(), 0.009);
+  ASSERT_TRUE(r.has_unsteady());  // a time-marching solver's own report
+  EXPECT_EQ(r.unsteady().revolutions(), 12);
+  EXPECT_FALSE(r.unsteady().periodic());
+  EXPECT_DOUBLE_EQ(r.unsteady().last_change(), 0.003);
   EXPECT_GT(r.compute_seconds(), 0);
 
   v1::ExternalRequest request;
