@@ -278,6 +278,8 @@ v1::EvaluationResult EvaluateExternal(const v1::Assignment& a, const ExternalOpt
                              " is not an ExternalResult: ", std::string(s.message())));
   }
   if (!result.error().empty()) {
+    // The solver's own verdict on these inputs: another attempt would repeat it.
+    out.set_final(true);
     return fail(absl::StrCat(who, ": ", result.error(), " (directory ", dir->string(), ")"));
   }
   if (!result.has_loads()) {

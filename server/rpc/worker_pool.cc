@@ -60,7 +60,7 @@ int64_t WorkerPool::Register(const v1::WorkerHello& hello, const std::string& pe
 }
 
 void WorkerPool::EndAttemptLocked(Worker& w, const std::string& outcome, const std::string& message,
-                                  Deferred& d) {
+                                  Deferred& d, bool retry) {
   Queued q = std::move(w.current);
   w.busy = false;
   w.current = Queued{};
@@ -68,7 +68,7 @@ void WorkerPool::EndAttemptLocked(Worker& w, const std::string& outcome, const s
   w.info.clear_evaluation_id();
   AttemptEnd end{q.attempts, w.info, w.dispatched_us, NowUs(), outcome, message};
   if (q.task.on_attempt) d.calls.push_back([cb = q.task.on_attempt, end] { cb(end); });
-  if (outcome != "cancelled" && !shutdown_ && q.attempts < options_.max_attempts) {
+  if (retry && outcome != "cancelled" && !shutdown_ && q.attempts < options_.max_attempts) {
     queue_.push_front(std::move(q));  // retried first, on another idle worker
     return;
   }
@@ -77,7 +77,8 @@ void WorkerPool::EndAttemptLocked(Worker& w, const std::string& outcome, const s
           ? std::string("cancelled")
           : absl::StrCat("evaluation ", q.task.assignment.evaluation_id(), " ", outcome, " on ",
                          w.info.name(), " (attempt ", q.attempts, " of ", options_.max_attempts,
-                         ")", message.empty() ? "" : ": ", message);
+                         ")", message.empty() ? "" : ": ", message,
+                         retry ? "" : " (not retried: the model reported the failure as final)");
   const absl::Status status =
       outcome == "cancelled" ? absl::CancelledError(why) : absl::UnavailableError(why);
   d.calls.push_back([cb = std::move(q.task.on_done), status, info = w.info] { cb(status, info); });
@@ -114,7 +115,7 @@ void WorkerPool::OnResult(int64_t worker_id, const v1::EvaluationResult& result)
       return;  // a result for a dispatch that already ended (deadline, cancel)
     }
     if (!result.ok()) {
-      EndAttemptLocked(w, "failed", result.error(), d);
+      EndAttemptLocked(w, "failed", result.error(), d, /*retry=*/!result.final());
     } else {
       Queued q = std::move(w.current);
       w.busy = false;

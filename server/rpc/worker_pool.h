@@ -116,9 +116,10 @@ class WorkerPool {
   };
 
   void MatchLocked(Deferred& d);
-  // Ends the worker's current dispatch: requeue or fail. Lock held.
+  // Ends the worker's current dispatch: requeue (if `retry` and attempts
+  // are left) or fail. Lock held.
   void EndAttemptLocked(Worker& w, const std::string& outcome, const std::string& message,
-                        Deferred& d);
+                        Deferred& d, bool retry = true);
   void Monitor();
 
   const WorkerPoolOptions options_;

@@ -397,6 +397,33 @@ TEST_F(ServiceTest, ExternalLayerWaitsVisiblyForAWorkerWithItsSolver) {
   worker.Wait();
 }
 
+// A solver's own "error" is final: the job fails after one run, not after
+// the three attempts that a crashed run gets.
+TEST_F(ServiceTest, AnExternalSolversOwnErrorFailsTheJobWithoutRetries) {
+  const std::string path = dir_ + "/external.yaml";
+  std::ofstream(path) << ExternalForwardCase("cfd");
+  const std::string solver = dir_ + "/cfd.sh", runs = dir_ + "/runs.log";
+  std::ofstream(solver) << "#!/bin/sh\necho run >> " << runs
+                        << "\necho '{\"error\": \"mesh L2 not found\"}' > result.json\n";
+  ASSERT_EQ(chmod(solver.c_str(), 0755), 0);
+  RunResult r = RunCommand({kTrimctl, "solve", path, "--local", "--workers", "1", "--store",
+                            dir_ + "/failing.sqlite", "--format", "json", "--quiet", "--external",
+                            "cfd=" + solver});
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  const auto job = nlohmann::json::parse(r.output);
+  EXPECT_EQ(job["status"], "failed");
+  const std::string message = job["message"];
+  EXPECT_NE(message.find("external solver 'cfd': mesh L2 not found"), std::string::npos) << message;
+  EXPECT_NE(message.find("(attempt 1 of 3)"), std::string::npos) << message;
+  EXPECT_NE(message.find("not retried"), std::string::npos) << message;
+  // The first batch's runs (N + 1 = 4 at most) each ran once.
+  std::ifstream log(runs);
+  int n = 0;
+  for (std::string line; std::getline(log, line);) ++n;
+  EXPECT_GE(n, 1);
+  EXPECT_LE(n, 4);
+}
+
 // The unsteady model splits its wake-node velocities over the ranks: the
 // whole two-layer trim is bitwise identical on 1, 2 and 3 ranks.
 TEST_F(ServiceTest, TwoLayerTrimIsIdenticalOnOneTwoAndThreeRanks) {

@@ -186,6 +186,8 @@ TEST_F(ExternalSolverTest, EveryFailureIsAnEvaluationErrorSayingWhatAndWhere) {
     Solver("cfd", c.command);
     const v1::EvaluationResult r = EvaluateExternal(Assignment("cfd"), options_);
     EXPECT_FALSE(r.ok()) << c.command;
+    // Only the solver's own "error" is final; the rest may be the machine's.
+    EXPECT_EQ(r.final(), c.command.find("\"error\"") != std::string::npos) << c.command;
     for (const std::string& m : c.message) EXPECT_THAT(r.error(), HasSubstr(m)) << c.command;
   }
   EXPECT_EQ(Directories(), static_cast<int>(cases.size()));  // kept for a post-mortem
