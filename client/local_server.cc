@@ -65,14 +65,8 @@ LocalServerOptions LocalOptions(const std::string& trimd, const std::string& sto
 }
 
 std::string CheckExternalFlag(const std::string& value) {
-  const size_t eq = value.find('=');
-  if (eq == std::string::npos) return "expected NAME=COMMAND";
-  if (!convert::IsExternalSolverName(value.substr(0, eq))) {
-    return "'" + value.substr(0, eq) +
-           "' is not a solver name (1-64 letters, digits, '_', '-', '.')";
-  }
-  if (value.find_first_not_of(" \t", eq + 1) == std::string::npos) return "the command is empty";
-  return "";
+  const auto split = convert::SplitExternalFlag(value);
+  return split.ok() ? "" : std::string(split.status().message());
 }
 
 absl::StatusOr<std::string> LocalServer::Start(const LocalServerOptions& o) {

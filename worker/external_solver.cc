@@ -20,8 +20,6 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
-#include "absl/strings/str_split.h"
-#include "absl/strings/strip.h"
 #include "proto/convert/case_convert.h"
 
 extern char** environ;
@@ -171,22 +169,12 @@ absl::StatusOr<fs::path> MakeDirectory(const fs::path& root, const v1::Assignmen
 }  // namespace
 
 absl::StatusOr<ExternalSolver> ParseExternalFlag(const std::string& flag) {
-  const size_t eq = flag.find('=');
-  if (eq == std::string::npos) {
+  absl::StatusOr<std::pair<std::string, std::string>> split = convert::SplitExternalFlag(flag);
+  if (!split.ok()) {
     return absl::InvalidArgumentError(
-        absl::StrCat("--external '", flag, "': expected NAME=COMMAND"));
+        absl::StrCat("--external '", flag, "': ", split.status().message()));
   }
-  ExternalSolver s{flag.substr(0, eq), flag.substr(eq + 1)};
-  if (!convert::IsExternalSolverName(s.name)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--external '", flag, "': '", s.name,
-                     "' is not a solver name (1-64 letters, digits, '_', '-', '.')"));
-  }
-  if (absl::StripAsciiWhitespace(s.command).empty()) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--external '", flag, "': the command is empty"));
-  }
-  return s;
+  return ExternalSolver{split->first, split->second};
 }
 
 v1::EvaluationResult EvaluateExternal(const v1::Assignment& a, const ExternalOptions& options,

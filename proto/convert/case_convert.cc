@@ -10,6 +10,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "absl/strings/strip.h"
 #include "server/trim/trim_runner.h"
 
 namespace rotortrim::convert {
@@ -821,6 +822,20 @@ bool IsExternalSolverName(const std::string& name) {
 }
 
 std::string ExternalModelName(const std::string& solver) { return "external:" + solver; }
+
+absl::StatusOr<std::pair<std::string, std::string>> SplitExternalFlag(const std::string& value) {
+  const size_t eq = value.find('=');
+  if (eq == std::string::npos) return absl::InvalidArgumentError("expected NAME=COMMAND");
+  std::pair<std::string, std::string> out{value.substr(0, eq), value.substr(eq + 1)};
+  if (!IsExternalSolverName(out.first)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "'", out.first, "' is not a solver name (1-64 letters, digits, '_', '-', '.')"));
+  }
+  if (absl::StripAsciiWhitespace(out.second).empty()) {
+    return absl::InvalidArgumentError("the command is empty");
+  }
+  return out;
+}
 
 v1::Loads LoadsToProto(const std::array<double, 6>& c) {
   v1::Loads l;

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -61,6 +62,10 @@ inline constexpr std::array<const char*, 3> kKnownModels = {"actuator", "unstead
 // "external:NAME", which is also the dispatch model of its evaluations.
 bool IsExternalSolverName(const std::string& name);
 std::string ExternalModelName(const std::string& solver);
+// The NAME and COMMAND of an `--external NAME=COMMAND` value (trim-worker,
+// trimd, trimctl); InvalidArgument with what is wrong: "expected
+// NAME=COMMAND", "'N' is not a solver name (...)" or "the command is empty".
+absl::StatusOr<std::pair<std::string, std::string>> SplitExternalFlag(const std::string& value);
 
 v1::Loads LoadsToProto(const std::array<double, 6>& c);
 std::array<double, 6> LoadsFromProto(const v1::Loads& l);
