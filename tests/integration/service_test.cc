@@ -337,10 +337,7 @@ TEST_F(ServiceTest, ExternalLayerWaitsVisiblyForAWorkerWithItsSolver) {
   std::ofstream(path) << ExternalForwardCase("bemt");
   // The solver logs each run and its restart hint, then runs trim-eval.
   const std::string solver = dir_ + "/bemt.sh", runs = dir_ + "/runs.log";
-  std::ofstream(solver)
-      << "#!/bin/sh\necho \"$ROTORTRIM_EVALUATION_ID ${ROTORTRIM_NEAREST_ID:-none}\" >> " << runs
-      << "\nexec " << TRIM_EVAL_PATH << "\n";
-  ASSERT_EQ(chmod(solver.c_str(), 0755), 0);
+  ASSERT_TRUE(WriteHintLoggingSolver(solver, runs, TRIM_EVAL_PATH));
   const std::string addr = StartTrimd(1);  // its worker has no external solver
   RunResult submit = RunCommand({kTrimctl, "--server", addr, "submit", path});
   ASSERT_EQ(submit.exit_code, 0) << submit.output;

@@ -3,6 +3,9 @@
 // forward-flight case file for the tests that run trimctl.
 #pragma once
 
+#include <sys/stat.h>
+
+#include <fstream>
 #include <string>
 
 #include "rotortrim/v1/trim.pb.h"
@@ -47,6 +50,17 @@ inline std::string ExternalForwardCase(const std::string& solver) {
                "  - {model: external, solver: " + solver +
                    ", settings: {model: actuator, radial: 24, azimuthal: 36}}\n");
   return text;
+}
+
+// Writes an executable solver script at `path` that appends
+// "EVALUATION_ID NEAREST_ID" (or "none") to `log` and then runs `trim_eval`;
+// false if it cannot be made executable.
+inline bool WriteHintLoggingSolver(const std::string& path, const std::string& log,
+                                   const std::string& trim_eval) {
+  std::ofstream(path) << "#!/bin/sh\necho \"$ROTORTRIM_EVALUATION_ID "
+                      << "${ROTORTRIM_NEAREST_ID:-none}\" >> " << log << "\nexec " << trim_eval
+                      << "\n";
+  return chmod(path.c_str(), 0755) == 0;
 }
 
 inline void FillSmallCase(v1::Case* c, const std::string& name, double advance_ratio) {

@@ -302,10 +302,7 @@ TEST_F(SweepServiceTest, WarmLayersStartFromThePreviousPointsShiftAndJacobian) {
 TEST_F(SweepServiceTest, ExternalSolverRunsOfAPointAreHintedAtThePreviousPoint) {
   std::ofstream(case_path_) << ExternalForwardCase("bemt");
   const std::string solver = dir_ + "/bemt.sh", runs = dir_ + "/runs.log";
-  std::ofstream(solver)
-      << "#!/bin/sh\necho \"$ROTORTRIM_EVALUATION_ID ${ROTORTRIM_NEAREST_ID:-none}\" >> " << runs
-      << "\nexec " << TRIM_EVAL_PATH << "\n";
-  ASSERT_EQ(chmod(solver.c_str(), 0755), 0);
+  ASSERT_TRUE(WriteHintLoggingSolver(solver, runs, TRIM_EVAL_PATH));
   RunResult r = RunCommand(Sweep({"--vary", "flight.advance_ratio=0.1,0.2", "--external",
                                   "bemt=" + solver, "--quiet", "--format", "json"}));
   ASSERT_EQ(r.exit_code, 0) << r.output;
