@@ -87,17 +87,16 @@ double ControlDistanceDeg(const google::protobuf::RepeatedPtrField<v1::ControlVa
 }
 
 // The finished evaluation of e's layer nearest to e's controls (the latest
-// of equals), or null.
+// of equals), or null; its distance in *distance_deg.
 template <typename Done>
-const Done* Nearest(const std::vector<Done>& done, const v1::Evaluation& e) {
+const Done* Nearest(const std::vector<Done>& done, const v1::Evaluation& e, double* distance_deg) {
   const Done* best = nullptr;
-  double best_distance = 0;
   for (const Done& d : done) {
     if (d.layer != e.layer()) continue;
     const double distance = ControlDistanceDeg(d.controls, e.controls());
-    if (best == nullptr || distance <= best_distance) {
+    if (best == nullptr || distance <= *distance_deg) {
       best = &d;
-      best_distance = distance;
+      *distance_deg = distance;
     }
   }
   return best;
@@ -142,6 +141,13 @@ absl::StatusOr<std::string> JobManager::Submit(const v1::TrimRequest& request) {
   return id;
 }
 
+void JobManager::AddHint(JobState* state, const v1::Evaluation& e) {
+  if (e.settings().model() != "external") return;  // only external solvers restart
+  state->finished_evaluations.push_back(
+      {e.layer(), e.source_evaluation_id().empty() ? e.id() : e.source_evaluation_id(),
+       e.controls()});
+}
+
 absl::Status JobManager::SeedHints(const std::string& job_id, JobState* state) {
   store_->Flush();  // its last evaluations may still be queued for the store
   store::EvaluationFilter filter;
@@ -151,11 +157,7 @@ absl::Status JobManager::SeedHints(const std::string& job_id, JobState* state) {
   do {
     absl::StatusOr<store::EvaluationPage> page = store_->QueryEvaluations(filter, 500, token);
     if (!page.ok()) return page.status();
-    for (const v1::Evaluation& e : page->evaluations) {
-      state->finished_evaluations.push_back(
-          {e.layer(), e.source_evaluation_id().empty() ? e.id() : e.source_evaluation_id(),
-           e.controls()});
-    }
+    for (const v1::Evaluation& e : page->evaluations) AddHint(state, e);
     token = page->next_page_token;
   } while (!token.empty());
   return absl::OkStatus();
@@ -341,9 +343,7 @@ void JobManager::Finished(const std::shared_ptr<JobState>& state, v1::Evaluation
   std::lock_guard lock(state->mu);
   ++state->done;
   if (cache_hit) ++state->cache_hits;
-  state->finished_evaluations.push_back(
-      {e.layer(), e.source_evaluation_id().empty() ? e.id() : e.source_evaluation_id(),
-       e.controls()});
+  AddHint(state.get(), e);
   v1::JobEvent je;
   je.set_kind(v1::JobEvent::KIND_EVALUATION_FINISHED);
   je.set_layer(e.layer());
@@ -465,11 +465,12 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
   *a.mutable_controls() = e->controls();
   if (e->settings().model() == "external") {
     std::lock_guard lock(state->mu);
-    if (const JobState::Done* n = Nearest(state->finished_evaluations, *e)) {
+    double distance_deg = 0;
+    if (const JobState::Done* n = Nearest(state->finished_evaluations, *e, &distance_deg)) {
       v1::ExternalNearest* out = a.mutable_nearest();
       out->set_evaluation_id(n->run_id);
       *out->mutable_controls() = n->controls;
-      out->set_distance_deg(ControlDistanceDeg(n->controls, e->controls()));
+      out->set_distance_deg(distance_deg);
     }
   }
   if (!pool_->OffersModel(task.model)) {

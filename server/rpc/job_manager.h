@@ -60,8 +60,8 @@ class JobManager {
     std::atomic<bool> cancel{false};
     bool resumed = false;                   // restarted from the store: replay its own rows
     std::set<std::string> waiting_noticed;  // models a KIND_WAITING event was sent for
-    // Finished evaluations (layer, the id of the run that computed it,
-    // controls): the restart hint of external solvers.
+    // Finished evaluations of external layers (layer, the id of the run that
+    // computed it, controls): the restart hints of external solvers.
     struct Done {
       int layer;
       std::string run_id;
@@ -79,6 +79,10 @@ class JobManager {
   // Adds the finished evaluations of job `job_id` (from the store) to the
   // restart hints of `state` (TrimRequest.hint_job_id).
   absl::Status SeedHints(const std::string& job_id, JobState* state);
+  // Records a finished evaluation of an external layer as a restart hint
+  // (the run that computed it: its own id, or a reused one's source). Lock
+  // held, or `state` not yet shared.
+  static void AddHint(JobState* state, const v1::Evaluation& e);
   // One evaluation of a job: replayed from the store after a restart, reused
   // from a finished evaluation with the same content key, joined to an
   // identical one in flight, or dispatched. Calls `done` exactly once.
