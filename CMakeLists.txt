@@ -38,15 +38,6 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 
-# Build id reported by workers and stored with each evaluation.
-execute_process(COMMAND git rev-parse --short=12 HEAD
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE ROTORTRIM_GIT_REV
-  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT ROTORTRIM_GIT_REV)
-  set(ROTORTRIM_GIT_REV "unknown")
-endif()
-set(ROTORTRIM_BUILD_ID "${PROJECT_VERSION}+${ROTORTRIM_GIT_REV}")
-
 add_subdirectory(proto)
 add_subdirectory(server/trim)
 add_subdirectory(server)

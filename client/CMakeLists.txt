@@ -8,5 +8,5 @@ target_link_libraries(rotortrim_client PUBLIC rotortrim_casefile rotortrim_conve
   gRPC::grpc++ nlohmann_json::nlohmann_json absl::str_format)
 
 add_executable(trimctl main.cc)
-target_link_libraries(trimctl PRIVATE rotortrim_client CLI11::CLI11)
+target_link_libraries(trimctl PRIVATE rotortrim_client rotortrim_build_info CLI11::CLI11)
 install(TARGETS trimctl)

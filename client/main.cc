@@ -7,6 +7,7 @@
 
 #include "client/commands.h"
 #include "client/local_server.h"
+#include "proto/build_info.h"
 
 int main(int argc, char** argv) {
   using namespace rotortrim::client;
@@ -14,6 +15,7 @@ int main(int argc, char** argv) {
   HandleInterrupts();
   CLI::App app{"trimctl: submit, watch and query rotor trim jobs"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("trimctl ") + rotortrim::BuildId());
   GlobalOptions g;
   if (const char* env = std::getenv("TRIMCTL_SERVER"); env && *env) g.server = env;
   app.add_option("--server", g.server, "trimd address (env TRIMCTL_SERVER)")->capture_default_str();

@@ -19,4 +19,18 @@ add_library(rotortrim_proto STATIC ${GEN_FILES})
 target_include_directories(rotortrim_proto PUBLIC ${GEN_DIR})
 target_link_libraries(rotortrim_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 target_compile_options(rotortrim_proto PRIVATE -w)
+
+# The build id (proto/build_info.h), regenerated at every build so that it
+# follows commits made since cmake last ran.
+set(BUILD_INFO_CC ${CMAKE_CURRENT_BINARY_DIR}/build_info.cc)
+add_custom_target(rotortrim_build_id
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${BUILD_INFO_CC}
+    -DVERSION=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/scripts/build_id.cmake
+  BYPRODUCTS ${BUILD_INFO_CC}
+  COMMENT "Build id"
+  VERBATIM)
+add_library(rotortrim_build_info STATIC ${BUILD_INFO_CC})
+add_dependencies(rotortrim_build_info rotortrim_build_id)
+target_include_directories(rotortrim_build_info PUBLIC ${PROJECT_SOURCE_DIR})
+
 add_subdirectory(convert)

@@ -10,6 +10,7 @@
 #include <iostream>
 #include <thread>
 
+#include "proto/build_info.h"
 #include "server/local_workers.h"
 #include "server/rpc/job_manager.h"
 #include "server/rpc/trim_service.h"
@@ -18,6 +19,7 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"trimd: rotortrim coordinator (gRPC)"};
+  app.set_version_flag("--version", std::string("trimd ") + rotortrim::BuildId());
   std::string listen = "localhost:50051";
   std::string store_path = "rotortrim.sqlite";
   int local_workers = 0, worker_ranks = 1;

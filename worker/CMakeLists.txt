@@ -13,11 +13,11 @@ target_link_libraries(rotortrim_worker PUBLIC rotortrim_evaluate rotortrim_conve
   rotortrim_proto gRPC::grpc++ MPI::MPI_CXX Threads::Threads)
 
 add_executable(trim-worker main.cc)
-target_compile_definitions(trim-worker PRIVATE ROTORTRIM_BUILD_ID="${ROTORTRIM_BUILD_ID}")
-target_link_libraries(trim-worker PRIVATE rotortrim_worker CLI11::CLI11)
+target_link_libraries(trim-worker PRIVATE rotortrim_worker rotortrim_build_info CLI11::CLI11)
 install(TARGETS trim-worker)
 
 # A built-in model behind the external-solver protocol (docs/external_solvers.md).
 add_executable(trim-eval trim_eval_main.cc)
-target_link_libraries(trim-eval PRIVATE rotortrim_evaluate rotortrim_casefile CLI11::CLI11)
+target_link_libraries(trim-eval PRIVATE rotortrim_evaluate rotortrim_casefile rotortrim_build_info
+  CLI11::CLI11)
 install(TARGETS trim-eval)

@@ -16,15 +16,12 @@
 #include <string>
 #include <thread>
 
+#include "proto/build_info.h"
 #include "proto/convert/case_convert.h"
 #include "worker/coordinator_session.h"
 #include "worker/evaluate.h"
 #include "worker/external_solver.h"
 #include "worker/mpi_channel.h"
-
-#ifndef ROTORTRIM_BUILD_ID
-#define ROTORTRIM_BUILD_ID "unknown"
-#endif
 
 namespace {
 // Ranks 1..K-1: one assignment as rank 0 broadcast it. Rank 0 serialized the
@@ -58,6 +55,7 @@ int main(int argc, char** argv) {
   rotortrim::worker::MpiChannel mpi;
 
   CLI::App app{"trim-worker: rotortrim solver worker (run under mpirun)"};
+  app.set_version_flag("--version", std::string("trim-worker ") + rotortrim::BuildId());
   std::string coordinator, name;
   app.add_option("--coordinator", coordinator, "trimd address HOST:PORT")->required();
   app.add_option("--name", name, "worker name shown by trimctl workers");
@@ -124,7 +122,7 @@ int main(int argc, char** argv) {
       o.models.push_back(rotortrim::convert::ExternalModelName(solver.name));
     }
     o.ranks = mpi.size();
-    o.build_id = ROTORTRIM_BUILD_ID;
+    o.build_id = rotortrim::BuildId();
     o.exit_on_disconnect = exit_on_disconnect;
     o.run_on_any_thread = mpi.size() == 1 || provided >= MPI_THREAD_SERIALIZED;
     rotortrim::worker::CoordinatorSession session(o);

@@ -20,6 +20,7 @@
 #include <string>
 
 #include "client/case_file.h"
+#include "proto/build_info.h"
 #include "worker/evaluate.h"
 
 namespace {
@@ -38,6 +39,7 @@ int Fail(const std::string& message) {
 
 int main(int argc, char** argv) {
   CLI::App app{"trim-eval: a built-in rotortrim model as an external solver"};
+  app.set_version_flag("--version", std::string("trim-eval ") + rotortrim::BuildId());
   std::string request_path = EnvOr("ROTORTRIM_REQUEST", "request.json");
   std::string result_path = EnvOr("ROTORTRIM_RESULT", "result.json");
   app.add_option("--request", request_path, "ExternalRequest JSON to read")->capture_default_str();

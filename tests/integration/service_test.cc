@@ -368,6 +368,10 @@ TEST_F(ServiceTest, ExternalLayerWaitsVisiblyForAWorkerWithItsSolver) {
     found = true;
     EXPECT_EQ(row["models"], nlohmann::json::parse(R"(["actuator", "unsteady", "analytic",
                                                        "external:spare", "external:bemt"])"));
+    // The worker's hello carries the build id every binary prints.
+    RunResult version = RunCommand({kTrimctl, "--version"});
+    EXPECT_EQ(version.exit_code, 0);
+    EXPECT_EQ(Trim(version.output), "trimctl " + row["build_id"].get<std::string>());
   }
   EXPECT_TRUE(found) << workers.output;
   // Restart hints: none in the first batch (nothing has finished), then
