@@ -351,7 +351,9 @@ nlohmann::ordered_json WorkersToJson(const std::vector<v1::WorkerInfo>& workers)
                    {"busy", w.busy()},
                    {"evaluations_done", w.evaluations_done()},
                    {"build_id", w.build_id()},
-                   {"peer", w.peer()}});
+                   {"peer", w.peer()},
+                   {"refused_models", std::vector<std::string>(w.refused_models().begin(),
+                                                               w.refused_models().end())}});
   }
   return arr;
 }
@@ -363,7 +365,13 @@ std::string WorkersToTable(const std::vector<v1::WorkerInfo>& workers) {
                     w.busy() ? absl::StrCat("busy ", w.evaluation_id()) : "idle",
                     absl::StrCat(w.evaluations_done()), w.build_id(), w.peer()});
   }
-  return Table({"name", "ranks", "models", "state", "done", "build", "peer"}, rows);
+  std::string out = Table({"name", "ranks", "models", "state", "done", "build", "peer"}, rows);
+  for (const auto& w : workers) {
+    for (const auto& refused : w.refused_models()) {
+      absl::StrAppend(&out, "not sent to ", w.name(), ": ", refused, "\n");
+    }
+  }
+  return out;
 }
 
 std::string EventLine(const v1::JobEvent& e, const v1::TrimRequest& request) {

@@ -136,6 +136,9 @@ bool CoordinatorSession::Connect() {
   v1::WorkerHello* h = hello.mutable_hello();
   h->set_name(options_.name);
   for (const auto& m : options_.models) h->add_models(m);
+  for (const auto& [model, revision] : options_.model_revisions) {
+    (*h->mutable_model_revisions())[model] = revision;
+  }
   h->set_ranks(options_.ranks);
   h->set_build_id(options_.build_id);
   return Write(hello);

@@ -17,6 +17,7 @@
 #include <condition_variable>
 #include <deque>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -34,6 +35,7 @@ struct SessionOptions {
   std::string coordinator;  // HOST:PORT
   std::string name;
   std::vector<std::string> models;
+  std::map<std::string, int> model_revisions;  // of the built-in models
   int ranks = 1;
   std::string build_id;
   bool exit_on_disconnect = false;  // end the session when the stream drops

@@ -18,6 +18,7 @@
 
 #include "proto/build_info.h"
 #include "proto/convert/case_convert.h"
+#include "worker/aero/model_revision.h"
 #include "worker/coordinator_session.h"
 #include "worker/evaluate.h"
 #include "worker/external_solver.h"
@@ -118,6 +119,9 @@ int main(int argc, char** argv) {
     o.coordinator = coordinator;
     o.name = name;
     o.models = {"actuator", "unsteady", "analytic"};
+    for (const std::string& model : o.models) {
+      o.model_revisions[model] = rotortrim::aero::BuiltinModelRevision(model);
+    }
     for (const auto& solver : external.solvers) {
       o.models.push_back(rotortrim::convert::ExternalModelName(solver.name));
     }

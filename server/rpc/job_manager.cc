@@ -481,11 +481,13 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
       je.set_layer(e->layer());
       je.set_iteration(e->iteration());
       const std::string solver = e->settings().external().solver();
+      const std::string refused = pool_->RefusedOffer(task.model);
       je.set_message(absl::StrCat(
           "no connected worker offers model '", task.model, "'; its evaluations wait for one",
           e->settings().model() == "external"
               ? absl::StrCat(" (trim-worker --external ", solver, "=COMMAND)")
-              : std::string()));
+              : std::string(),
+          refused.empty() ? "" : absl::StrCat(" (", refused, ": update that worker)")));
       Publish(*state, std::move(je));
     }
   }

@@ -2,6 +2,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "server/rpc/clock.h"
+#include "worker/aero/model_revision.h"
 
 namespace rotortrim::server {
 namespace {
@@ -43,12 +44,29 @@ int64_t WorkerPool::Register(const v1::WorkerHello& hello, const std::string& pe
     id = next_id_++;
     Worker& w = workers_[id];
     w.info.set_name(hello.name().empty() ? absl::StrCat("worker-", id) : hello.name());
-    *w.info.mutable_models() = hello.models();
+    for (const std::string& model : hello.models()) {
+      const int want = aero::BuiltinModelRevision(model);
+      const auto it = hello.model_revisions().find(model);
+      const int got = it == hello.model_revisions().end() ? 0 : it->second;
+      if (want != got) {
+        const std::string why =
+            got == 0 ? absl::StrCat("worker ", w.info.name(),
+                                    " reports no revision of it (a build older than this "
+                                    "coordinator's revision ",
+                                    want, ")")
+                     : absl::StrCat("worker ", w.info.name(), " computes revision ", got,
+                                    ", this coordinator revision ", want);
+        w.info.add_refused_models(absl::StrCat(model, ": ", why));
+        w.refused[model] = why;
+        continue;
+      }
+      w.info.add_models(model);
+      w.models.insert(model);
+    }
     w.info.set_ranks(hello.ranks());
     w.info.set_build_id(hello.build_id());
     w.info.set_peer(peer);
     w.info.set_connected_unix_us(NowUs());
-    w.models.insert(hello.models().begin(), hello.models().end());
     w.send = std::move(send);
     w.drop = std::move(drop);
     w.last_seen = Clock::now();
@@ -220,6 +238,14 @@ bool WorkerPool::OffersModel(const std::string& model) {
     if (w.models.count(model)) return true;
   }
   return false;
+}
+
+std::string WorkerPool::RefusedOffer(const std::string& model) {
+  std::lock_guard lock(mu_);
+  for (const auto& [id, w] : workers_) {
+    if (auto it = w.refused.find(model); it != w.refused.end()) return it->second;
+  }
+  return "";
 }
 
 bool WorkerPool::WaitForWorkers(int n, std::chrono::milliseconds timeout) {

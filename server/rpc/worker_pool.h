@@ -3,7 +3,9 @@
 // workers that offer their model, first come first served. An evaluation
 // whose worker is lost (stream dropped, heartbeats missed), that passes its
 // deadline, or that comes back with an error is queued again until
-// `max_attempts` dispatches are used up. Thread-safe.
+// `max_attempts` dispatches are used up. A built-in model offered at another
+// revision than the coordinator's (worker/aero/model_revision.h) is refused:
+// the worker is not sent its evaluations. Thread-safe.
 #pragma once
 
 #include <chrono>
@@ -81,6 +83,10 @@ class WorkerPool {
   int QueuedCount();
   // Whether a connected worker offers `model` (busy or not).
   bool OffersModel(const std::string& model);
+  // Why a connected worker that offered `model` is not sent it (another
+  // revision of the built-in model: "worker W computes revision 1, this
+  // coordinator revision 2"); empty when none was refused.
+  std::string RefusedOffer(const std::string& model);
   // Blocks until at least `n` workers are connected or the pool shuts down.
   bool WaitForWorkers(int n, std::chrono::milliseconds timeout);
 
@@ -92,7 +98,8 @@ class WorkerPool {
   };
   struct Worker {
     v1::WorkerInfo info;
-    std::set<std::string> models;
+    std::set<std::string> models;                // what it is sent
+    std::map<std::string, std::string> refused;  // offered, not sent: model -> why
     SendFn send;
     std::function<void()> drop;
     Clock::time_point last_seen;

@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <map>
 
+#include "worker/aero/model_revision.h"
+
 namespace rotortrim::store {
 namespace {
 
@@ -91,6 +93,12 @@ std::string Sha256Hex(const std::string& data) {
 
 std::string ContentKey(const v1::Case& c, const v1::Layer& layer,
                        const google::protobuf::RepeatedPtrField<v1::ControlValue>& controls) {
+  return ContentKey(c, layer, controls, aero::BuiltinModelRevision(layer.model()));
+}
+
+std::string ContentKey(const v1::Case& c, const v1::Layer& layer,
+                       const google::protobuf::RepeatedPtrField<v1::ControlValue>& controls,
+                       int model_revision) {
   v1::Case physics = c;
   physics.clear_name();
   v1::Layer model = layer;  // Newton settings do not change a result
@@ -108,8 +116,10 @@ std::string ContentKey(const v1::Case& c, const v1::Layer& layer,
     canonical[v.name()] = static_cast<int64_t>(std::llround(v.value_deg() * 1e9));
   }
   // The prefix versions what a result holds: v2 results carry per-rotor
-  // loads for every model, so v1 results are never reused for them.
+  // loads for every model, so v1 results are never reused for them. The
+  // model's revision follows (0 for an external solver).
   std::string blob = "rotortrim-eval-v2\n";
+  blob += "revision=" + std::to_string(model_revision) + "\n";
   const std::string pc = Serialize(physics), pl = Serialize(model);
   blob += std::to_string(pc.size()) + ":" + pc + std::to_string(pl.size()) + ":" + pl;
   for (const auto& [name, nano_deg] : canonical) {

@@ -368,6 +368,7 @@ TEST_F(ServiceTest, ExternalLayerWaitsVisiblyForAWorkerWithItsSolver) {
     found = true;
     EXPECT_EQ(row["models"], nlohmann::json::parse(R"(["actuator", "unsteady", "analytic",
                                                        "external:spare", "external:bemt"])"));
+    EXPECT_EQ(row["refused_models"], nlohmann::json::array());
     // The worker's hello carries the build id every binary prints.
     RunResult version = RunCommand({kTrimctl, "--version"});
     EXPECT_EQ(version.exit_code, 0);

@@ -10,6 +10,7 @@
 #include <fstream>
 
 #include "server/store/content_key.h"
+#include "worker/aero/model_revision.h"
 
 namespace rotortrim::store {
 namespace {
@@ -245,6 +246,22 @@ TEST(ContentKeyTest, KeyDependsOnPhysicsAndControlsOnly) {
   v1::Case bigger = c;
   bigger.mutable_rotors(0)->set_radius_m(1.1);
   EXPECT_NE(ContentKey(bigger, layer, controls), key);
+}
+
+TEST(ContentKeyTest, KeyHoldsTheBuiltInModelsRevision) {
+  v1::Case c;
+  c.add_rotors()->set_radius_m(1.0);
+  v1::Layer layer;
+  layer.set_model("unsteady");
+  google::protobuf::RepeatedPtrField<v1::ControlValue> controls;
+  controls.Add()->set_name("main.theta0");
+  const int now = aero::BuiltinModelRevision("unsteady");
+  ASSERT_GE(now, 1);
+  // This build's key is the key at this build's revision, and a stored
+  // evaluation of another revision has another key (it is never reused).
+  EXPECT_EQ(ContentKey(c, layer, controls), ContentKey(c, layer, controls, now));
+  EXPECT_NE(ContentKey(c, layer, controls, now + 1), ContentKey(c, layer, controls, now));
+  EXPECT_NE(ContentKey(c, layer, controls, 0), ContentKey(c, layer, controls, now));
 }
 
 TEST(ContentKeyTest, ExternalSolverNameAndSettingsAreInTheKeyInAnyOrder) {

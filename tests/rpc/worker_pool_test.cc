@@ -1,0 +1,142 @@
+// WorkerPool: which models a worker is sent, by name and by built-in model
+// revision (worker/aero/model_revision.h). Sends run on the calling thread
+// (after the pool's lock is released), so each check follows the call that
+// caused it without waiting.
+#include "server/rpc/worker_pool.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "worker/aero/model_revision.h"
+
+namespace rotortrim::server {
+namespace {
+
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
+using ::testing::IsEmpty;
+
+// A worker as the pool sees it: its hello and the assignments sent to it.
+struct FakeWorker {
+  v1::WorkerHello hello;
+  std::vector<std::string> received;  // evaluation ids
+  int64_t id = 0;
+
+  void Connect(WorkerPool& pool) {
+    id = pool.Register(
+        hello, "ipv4:127.0.0.1:1",
+        [this](const v1::CoordinatorMessage& m) {
+          if (m.has_assignment()) received.push_back(m.assignment().evaluation_id());
+          return true;
+        },
+        [] {});
+  }
+};
+
+FakeWorker Worker(const std::string& name, const std::vector<std::string>& models,
+                  const std::vector<std::pair<std::string, int>>& revisions) {
+  FakeWorker w;
+  w.hello.set_name(name);
+  w.hello.set_ranks(1);
+  for (const auto& m : models) w.hello.add_models(m);
+  for (const auto& [m, r] : revisions) (*w.hello.mutable_model_revisions())[m] = r;
+  return w;
+}
+
+std::optional<v1::WorkerInfo> Find(WorkerPool& pool, const std::string& name) {
+  for (const auto& w : pool.Workers()) {
+    if (w.name() == name) return w;
+  }
+  return std::nullopt;
+}
+
+struct Outcome {
+  std::optional<absl::StatusOr<v1::EvaluationResult>> result;
+  std::string worker;
+};
+
+EvalTask Task(const std::string& id, const std::string& model, Outcome* out) {
+  EvalTask t;
+  t.job_id = "JOB";
+  t.model = model;
+  t.assignment.set_evaluation_id(id);
+  t.on_done = [out](absl::StatusOr<v1::EvaluationResult> r, const v1::WorkerInfo& w) {
+    out->result = std::move(r);
+    out->worker = w.name();
+  };
+  return t;
+}
+
+TEST(WorkerPoolTest, ABuiltInModelAtAnotherRevisionIsNotSentToThatWorker) {
+  const int unsteady = aero::kUnsteadyModelRevision;
+  WorkerPool pool;
+  FakeWorker old = Worker("old", {"actuator", "unsteady"},
+                          {{"actuator", aero::kActuatorModelRevision}, {"unsteady", unsteady + 1}});
+  old.Connect(pool);
+
+  const std::optional<v1::WorkerInfo> info = Find(pool, "old");
+  ASSERT_TRUE(info.has_value());
+  EXPECT_THAT(info->models(), ElementsAre("actuator"));
+  ASSERT_EQ(info->refused_models_size(), 1);
+  EXPECT_EQ(info->refused_models(0), "unsteady: worker old computes revision " +
+                                         std::to_string(unsteady + 1) +
+                                         ", this coordinator revision " + std::to_string(unsteady));
+  EXPECT_TRUE(pool.OffersModel("actuator"));
+  EXPECT_FALSE(pool.OffersModel("unsteady"));
+  EXPECT_THAT(pool.RefusedOffer("unsteady"), HasSubstr("worker old computes revision"));
+  EXPECT_EQ(pool.RefusedOffer("actuator"), "");
+
+  Outcome out;
+  pool.Submit(Task("JOB-1", "unsteady", &out));
+  EXPECT_THAT(old.received, IsEmpty());
+  EXPECT_EQ(pool.QueuedCount(), 1);
+
+  // A worker at the coordinator's revision takes it.
+  FakeWorker current = Worker("current", {"unsteady"}, {{"unsteady", unsteady}});
+  current.Connect(pool);
+  EXPECT_THAT(current.received, ElementsAre("JOB-1"));
+  EXPECT_THAT(old.received, IsEmpty());
+  v1::EvaluationResult r;
+  r.set_evaluation_id("JOB-1");
+  r.set_ok(true);
+  pool.OnResult(current.id, r);
+  ASSERT_TRUE(out.result.has_value());
+  EXPECT_TRUE(out.result->ok()) << out.result->status();
+  EXPECT_EQ(out.worker, "current");
+}
+
+TEST(WorkerPoolTest, AWorkerWithoutRevisionsIsSentExternalSolversOnly) {
+  WorkerPool pool;
+  FakeWorker legacy = Worker("legacy", {"actuator", "external:cfd"}, {});
+  legacy.Connect(pool);
+  const std::optional<v1::WorkerInfo> info = Find(pool, "legacy");
+  ASSERT_TRUE(info.has_value());
+  EXPECT_THAT(info->models(), ElementsAre("external:cfd"));
+  EXPECT_THAT(info->refused_models(),
+              ElementsAre("actuator: worker legacy reports no revision of it (a build older "
+                          "than this coordinator's revision " +
+                          std::to_string(aero::kActuatorModelRevision) + ")"));
+
+  Outcome built_in, external;
+  pool.Submit(Task("JOB-1", "actuator", &built_in));
+  pool.Submit(Task("JOB-2", "external:cfd", &external));
+  EXPECT_THAT(legacy.received, ElementsAre("JOB-2"));
+  EXPECT_FALSE(built_in.result.has_value());
+  EXPECT_EQ(pool.QueuedCount(), 1);
+}
+
+TEST(WorkerPoolTest, BuiltInRevisionsAreNumberedFromOneAndUnknownNamesHaveNone) {
+  EXPECT_GE(aero::BuiltinModelRevision("actuator"), 1);
+  EXPECT_GE(aero::BuiltinModelRevision("unsteady"), 1);
+  EXPECT_GE(aero::BuiltinModelRevision("analytic"), 1);
+  EXPECT_EQ(aero::BuiltinModelRevision("external"), 0);
+  EXPECT_EQ(aero::BuiltinModelRevision("external:cfd"), 0);
+  EXPECT_EQ(aero::BuiltinModelRevision(""), 0);
+}
+
+}  // namespace
+}  // namespace rotortrim::server
