@@ -40,6 +40,27 @@ void PrintJob(const v1::Job& job, const std::string& format) {
   }
 }
 
+// Every evaluation `req` selects (at most `limit`; 0: all), page by page.
+grpc::Status QueryEvaluations(v1::TrimCoordinator::Stub& stub, v1::QueryEvaluationsRequest req,
+                              int limit, std::vector<v1::Evaluation>* out) {
+  std::string token;
+  do {
+    grpc::ClientContext ctx;
+    SetDeadline(ctx);
+    req.set_page_size(1000);
+    req.set_page_token(token);
+    v1::QueryEvaluationsResponse resp;
+    grpc::Status s = stub.QueryEvaluations(&ctx, req, &resp);
+    if (!s.ok()) return s;
+    for (auto& e : *resp.mutable_evaluations()) {
+      if (limit > 0 && static_cast<int>(out->size()) >= limit) break;
+      out->push_back(std::move(e));
+    }
+    token = resp.next_page_token();
+  } while (!token.empty() && (limit <= 0 || static_cast<int>(out->size()) < limit));
+  return grpc::Status::OK;
+}
+
 }  // namespace
 
 int CmdSubmit(const GlobalOptions& g, const std::string& case_path, bool watch, bool no_reuse) {
@@ -125,25 +146,13 @@ int CmdEvals(const GlobalOptions& g, const std::string& job_id, const std::strin
   }
   auto stub = Connect(g.server);
   std::vector<v1::Evaluation> evals;
-  std::string token;
-  do {
-    grpc::ClientContext ctx;
-    SetDeadline(ctx);
-    v1::QueryEvaluationsRequest req;
-    req.set_job_id(job_id);
-    req.set_status(st);
-    req.set_model(model);
-    req.set_page_size(1000);
-    req.set_page_token(token);
-    v1::QueryEvaluationsResponse resp;
-    grpc::Status s = stub->QueryEvaluations(&ctx, req, &resp);
-    if (!s.ok()) return RpcError(g.server, s);
-    for (auto& e : *resp.mutable_evaluations()) {
-      if (limit > 0 && static_cast<int>(evals.size()) >= limit) break;
-      evals.push_back(std::move(e));
-    }
-    token = resp.next_page_token();
-  } while (!token.empty() && (limit <= 0 || static_cast<int>(evals.size()) < limit));
+  v1::QueryEvaluationsRequest req;
+  req.set_job_id(job_id);
+  req.set_status(st);
+  req.set_model(model);
+  if (grpc::Status s = QueryEvaluations(*stub, req, limit, &evals); !s.ok()) {
+    return RpcError(g.server, s);
+  }
   if (format == "json") {
     nlohmann::ordered_json arr = nlohmann::ordered_json::array();
     for (const auto& e : evals) arr.push_back(EvaluationToJson(e));
@@ -152,6 +161,46 @@ int CmdEvals(const GlobalOptions& g, const std::string& job_id, const std::strin
     std::cout << EvaluationsToCsv(evals);
   } else {
     std::cout << EvaluationsToTable(evals);
+  }
+  return kOk;
+}
+
+int CmdHistory(const GlobalOptions& g, const std::string& evaluation_id,
+               const std::string& format) {
+  if (BadFormat(format, {"csv", "json"})) return kBadInput;
+  // An evaluation id is its job's id, '-', and its number in the job.
+  const size_t dash = evaluation_id.rfind('-');
+  if (dash == std::string::npos || dash == 0 || dash + 1 == evaluation_id.size()) {
+    std::cerr << "trimctl: history: " << evaluation_id
+              << ": not an evaluation id (JOB-NNNNN, as trimctl evals lists them)\n";
+    return kBadInput;
+  }
+  auto stub = Connect(g.server);
+  std::vector<v1::Evaluation> evals;
+  v1::QueryEvaluationsRequest req;
+  req.set_job_id(evaluation_id.substr(0, dash));
+  if (grpc::Status s = QueryEvaluations(*stub, req, 0, &evals); !s.ok()) {
+    return RpcError(g.server, s);
+  }
+  const v1::Evaluation* e = nullptr;
+  for (const auto& candidate : evals) {
+    if (candidate.id() == evaluation_id) e = &candidate;
+  }
+  if (e == nullptr) {
+    std::cerr << "trimctl: history: no evaluation " << evaluation_id << " in trimd's store\n";
+    return kBadInput;
+  }
+  if (e->unsteady().histories_size() == 0) {
+    std::cerr << "trimctl: history: evaluation " << evaluation_id << " ("
+              << convert::EvaluationStatusName(e->status()) << ", model " << e->model()
+              << ") has no blade load histories: they come from layers with "
+                 "`model: unsteady` and `histories: true` (docs/case_file.md)\n";
+    return kNotConverged;
+  }
+  if (format == "json") {
+    std::cout << HistoriesToJson(*e).dump(2) << "\n";
+  } else {
+    std::cout << HistoriesToCsv(*e);
   }
   return kOk;
 }

@@ -22,6 +22,8 @@ int CmdJobs(const GlobalOptions& g, const std::string& format);
 int CmdEvals(const GlobalOptions& g, const std::string& job_id, const std::string& status,
              const std::string& model, const std::string& format, int limit);
 int CmdCancel(const GlobalOptions& g, const std::string& job_id);
+// The blade load histories of one unsteady evaluation (csv | json).
+int CmdHistory(const GlobalOptions& g, const std::string& evaluation_id, const std::string& format);
 int CmdWorkers(const GlobalOptions& g, const std::string& format);
 
 struct SolveOptions {

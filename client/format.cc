@@ -246,13 +246,6 @@ nlohmann::ordered_json EvaluationToJson(const v1::Evaluation& e) {
   nlohmann::ordered_json unsteady;  // null unless the unsteady model
   if (e.has_unsteady()) {
     const v1::UnsteadyInfo& u = e.unsteady();
-    nlohmann::ordered_json histories = nlohmann::ordered_json::array();
-    for (const v1::BladeHistory& h : u.histories()) {
-      nlohmann::ordered_json loads = nlohmann::ordered_json::array();
-      for (const v1::Loads& l : h.loads()) loads.push_back(LoadsJson(l));
-      histories.push_back(
-          {{"rotor", h.rotor()}, {"blade", h.blade()}, {"psi_deg", h.psi_deg()}, {"loads", loads}});
-    }
     unsteady = {{"revolutions", u.revolutions()},
                 {"periodic", u.periodic()},
                 {"period_revolutions", u.period_revolutions()},
@@ -260,7 +253,7 @@ nlohmann::ordered_json EvaluationToJson(const v1::Evaluation& e) {
                 {"steps", u.steps()},
                 {"circulation_unconverged_steps", u.circulation_unconverged_steps()},
                 {"circulation_fallback_steps", u.circulation_fallback_steps()},
-                {"histories", histories}};
+                {"histories", HistoriesToJson(e)["histories"]}};
   }
   return {{"id", e.id()},
           {"job", e.job_id()},
@@ -318,6 +311,30 @@ std::string EvaluationsToCsv(const std::vector<v1::Evaluation>& evals) {
     for (double v : l) out += absl::StrFormat(",%.12e", v);
     out +=
         absl::StrCat(",", CsvField(absl::StrJoin(controls, " ")), ",", CsvField(e.message()), "\n");
+  }
+  return out;
+}
+
+nlohmann::ordered_json HistoriesToJson(const v1::Evaluation& e) {
+  nlohmann::ordered_json histories = nlohmann::ordered_json::array();
+  for (const v1::BladeHistory& h : e.unsteady().histories()) {
+    nlohmann::ordered_json loads = nlohmann::ordered_json::array();
+    for (const v1::Loads& l : h.loads()) loads.push_back(LoadsJson(l));
+    histories.push_back(
+        {{"rotor", h.rotor()}, {"blade", h.blade()}, {"psi_deg", h.psi_deg()}, {"loads", loads}});
+  }
+  return {{"evaluation", e.id()}, {"histories", histories}};
+}
+
+std::string HistoriesToCsv(const v1::Evaluation& e) {
+  std::string out = "evaluation,rotor,blade,psi_deg,CFX,CFY,CFZ,CMX,CMY,CMZ\n";
+  for (const v1::BladeHistory& h : e.unsteady().histories()) {
+    for (int i = 0; i < h.psi_deg_size() && i < h.loads_size(); ++i) {
+      absl::StrAppend(&out, CsvField(e.id()), ",", CsvField(h.rotor()), ",", h.blade(),
+                      absl::StrFormat(",%.6f", h.psi_deg(i)));
+      for (double v : convert::LoadsFromProto(h.loads(i))) out += absl::StrFormat(",%.12e", v);
+      out += "\n";
+    }
   }
   return out;
 }

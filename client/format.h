@@ -18,6 +18,12 @@ std::string JobToTable(const v1::Job& job);
 nlohmann::ordered_json EvaluationToJson(const v1::Evaluation& e);
 std::string EvaluationsToTable(const std::vector<v1::Evaluation>& evals);
 std::string EvaluationsToCsv(const std::vector<v1::Evaluation>& evals);
+// The blade load histories of an unsteady evaluation (the last revolution;
+// each blade's contribution in the case's normalization): CSV with one row
+// per blade and time step (evaluation, rotor, blade, psi_deg, CFX..CMZ), or
+// JSON {"evaluation", "histories": [{rotor, blade, psi_deg[], loads[]}]}.
+std::string HistoriesToCsv(const v1::Evaluation& e);
+nlohmann::ordered_json HistoriesToJson(const v1::Evaluation& e);
 
 std::string JobsToTable(const std::vector<v1::Job>& jobs);
 nlohmann::ordered_json JobsToJson(const std::vector<v1::Job>& jobs);

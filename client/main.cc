@@ -52,6 +52,12 @@ int main(int argc, char** argv) {
   invalidate->add_option("--model", model, "evaluations of this model");
   invalidate->add_option("--build", build_id, "evaluations computed by this worker build");
 
+  std::string evaluation_id, history_format = "csv";
+  auto* history = app.add_subcommand(
+      "history", "print an unsteady evaluation's blade load histories over its last revolution");
+  history->add_option("EVAL", evaluation_id, "evaluation id (trimctl evals)")->required();
+  history->add_option("--format", history_format, "csv | json")->capture_default_str();
+
   auto* cancel = app.add_subcommand("cancel", "cancel a job");
   cancel->add_option("ID", job_id, "job id")->required();
 
@@ -153,6 +159,7 @@ int main(int argc, char** argv) {
   if (*jobs) return CmdJobs(g, format);
   if (*evals) return CmdEvals(g, job_id, status, model, format, limit);
   if (*cancel) return CmdCancel(g, job_id);
+  if (*history) return CmdHistory(g, evaluation_id, history_format);
   if (*workers) return CmdWorkers(g, format);
   if (*solve) return CmdSolve(so);
   if (*sweep) {

@@ -7,11 +7,13 @@
 #include <stdlib.h>
 #include <sys/stat.h>
 
+#include <array>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 
 #include "rotortrim/v1/trim.grpc.pb.h"
 #include "tests/integration/process.h"
@@ -220,6 +222,52 @@ TEST_F(ServiceTest, TwoLayerTrimActuatorThenUnsteadyWithBroyden) {
     EXPECT_GT(e["rotors"][0]["ct"].get<double>(), 0.0);
   }
   EXPECT_EQ(unsteady_rows, l2["evaluations"].get<int>());
+
+  // trimctl history: the same histories as CSV rows, whose revolution
+  // average summed over the blades is the evaluation's loads (one rotor,
+  // period one: wake_revolutions 1).
+  const auto last = rows.back();
+  ASSERT_EQ(last["model"], "unsteady");
+  const std::string eval_id = last["id"].get<std::string>();
+  RunResult csv = RunCommand({kTrimctl, "--server", addr, "history", eval_id});
+  ASSERT_EQ(csv.exit_code, 0) << csv.output;
+  std::istringstream lines(csv.output);
+  std::string line;
+  std::getline(lines, line);
+  EXPECT_EQ(line, "evaluation,rotor,blade,psi_deg,CFX,CFY,CFZ,CMX,CMY,CMZ");
+  int n = 0;
+  std::array<double, 6> mean{};
+  std::set<int> blades;
+  while (std::getline(lines, line)) {
+    std::vector<std::string> f;
+    std::istringstream fields(line);
+    for (std::string v; std::getline(fields, v, ',');) f.push_back(v);
+    ASSERT_EQ(f.size(), 10u) << line;
+    EXPECT_EQ(f[0], eval_id);
+    blades.insert(std::stoi(f[2]));
+    for (int q = 0; q < 6; ++q) mean[q] += std::stod(f[4 + q]) / 12.0;  // 12 steps a revolution
+    ++n;
+  }
+  EXPECT_EQ(n, 4 * 12);
+  EXPECT_EQ(blades.size(), 4u);
+  const char* names[] = {"CFX", "CFY", "CFZ", "CMX", "CMY", "CMZ"};
+  for (int q = 0; q < 6; ++q) {
+    EXPECT_NEAR(mean[q], last["loads"][names[q]].get<double>(), 1e-12) << names[q];
+  }
+  RunResult json = RunCommand({kTrimctl, "--server", addr, "history", eval_id, "--format", "json"});
+  ASSERT_EQ(json.exit_code, 0) << json.output;
+  const auto h = nlohmann::json::parse(json.output);
+  EXPECT_EQ(h["evaluation"], eval_id);
+  EXPECT_EQ(h["histories"], last["unsteady"]["histories"]);
+  // An actuator evaluation has none, and an unknown id is bad input.
+  RunResult none =
+      RunCommand({kTrimctl, "--server", addr, "history", rows[0]["id"].get<std::string>()}, true);
+  EXPECT_EQ(none.exit_code, 1);
+  EXPECT_NE(none.output.find("has no blade load histories"), std::string::npos) << none.output;
+  RunResult unknown = RunCommand({kTrimctl, "--server", addr, "history", id + "-99999"}, true);
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_NE(unknown.output.find("no evaluation " + id + "-99999"), std::string::npos)
+      << unknown.output;
   EXPECT_EQ(StopTrimd(), 0);
 }
 
