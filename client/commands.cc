@@ -41,8 +41,10 @@ void PrintJob(const v1::Job& job, const std::string& format) {
 }
 
 // Every evaluation `req` selects (at most `limit`; 0: all), page by page.
-grpc::Status QueryEvaluations(v1::TrimCoordinator::Stub& stub, v1::QueryEvaluationsRequest req,
-                              int limit, std::vector<v1::Evaluation>* out) {
+// Returns kOk, or the exit code of the RPC error it printed.
+int FetchEvaluations(const GlobalOptions& g, v1::QueryEvaluationsRequest req, int limit,
+                     std::vector<v1::Evaluation>* out) {
+  auto stub = Connect(g.server);
   std::string token;
   do {
     grpc::ClientContext ctx;
@@ -50,15 +52,15 @@ grpc::Status QueryEvaluations(v1::TrimCoordinator::Stub& stub, v1::QueryEvaluati
     req.set_page_size(1000);
     req.set_page_token(token);
     v1::QueryEvaluationsResponse resp;
-    grpc::Status s = stub.QueryEvaluations(&ctx, req, &resp);
-    if (!s.ok()) return s;
+    grpc::Status s = stub->QueryEvaluations(&ctx, req, &resp);
+    if (!s.ok()) return RpcError(g.server, s);
     for (auto& e : *resp.mutable_evaluations()) {
       if (limit > 0 && static_cast<int>(out->size()) >= limit) break;
       out->push_back(std::move(e));
     }
     token = resp.next_page_token();
   } while (!token.empty() && (limit <= 0 || static_cast<int>(out->size()) < limit));
-  return grpc::Status::OK;
+  return kOk;
 }
 
 }  // namespace
@@ -144,15 +146,12 @@ int CmdEvals(const GlobalOptions& g, const std::string& job_id, const std::strin
       return kBadInput;
     }
   }
-  auto stub = Connect(g.server);
-  std::vector<v1::Evaluation> evals;
   v1::QueryEvaluationsRequest req;
   req.set_job_id(job_id);
   req.set_status(st);
   req.set_model(model);
-  if (grpc::Status s = QueryEvaluations(*stub, req, limit, &evals); !s.ok()) {
-    return RpcError(g.server, s);
-  }
+  std::vector<v1::Evaluation> evals;
+  if (int rc = FetchEvaluations(g, req, limit, &evals); rc != kOk) return rc;
   if (format == "json") {
     nlohmann::ordered_json arr = nlohmann::ordered_json::array();
     for (const auto& e : evals) arr.push_back(EvaluationToJson(e));
@@ -175,13 +174,10 @@ int CmdHistory(const GlobalOptions& g, const std::string& evaluation_id,
               << ": not an evaluation id (JOB-NNNNN, as trimctl evals lists them)\n";
     return kBadInput;
   }
-  auto stub = Connect(g.server);
-  std::vector<v1::Evaluation> evals;
   v1::QueryEvaluationsRequest req;
   req.set_job_id(evaluation_id.substr(0, dash));
-  if (grpc::Status s = QueryEvaluations(*stub, req, 0, &evals); !s.ok()) {
-    return RpcError(g.server, s);
-  }
+  std::vector<v1::Evaluation> evals;
+  if (int rc = FetchEvaluations(g, req, 0, &evals); rc != kOk) return rc;
   const v1::Evaluation* e = nullptr;
   for (const auto& candidate : evals) {
     if (candidate.id() == evaluation_id) e = &candidate;
