@@ -7,6 +7,8 @@
 
 #include "client/commands.h"
 #include "client/local_server.h"
+#include "client/trimd_client.h"
+#include "proto/access_token.h"
 #include "proto/build_info.h"
 
 int main(int argc, char** argv) {
@@ -19,6 +21,10 @@ int main(int argc, char** argv) {
   GlobalOptions g;
   if (const char* env = std::getenv("TRIMCTL_SERVER"); env && *env) g.server = env;
   app.add_option("--server", g.server, "trimd address (env TRIMCTL_SERVER)")->capture_default_str();
+  std::string token_file;
+  if (const char* env = std::getenv("ROTORTRIM_TOKEN_FILE"); env && *env) token_file = env;
+  app.add_option("--token-file", token_file,
+                 "access token of a trimd started with --token-file (env ROTORTRIM_TOKEN_FILE)");
 
   std::string case_path, job_id, format = "table", status, model;
   bool watch = false;
@@ -151,6 +157,14 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : kBadInput;
+  }
+  if (!token_file.empty()) {
+    absl::StatusOr<std::string> token = rotortrim::ReadTokenFile(token_file);
+    if (!token.ok()) {
+      std::cerr << "trimctl: --token-file: " << token.status().message() << "\n";
+      return kBadInput;
+    }
+    SetAccessToken(*token);
   }
   if (*submit) return CmdSubmit(g, case_path, watch, no_reuse);
   if (*invalidate) return CmdInvalidate(g, job_id, model, build_id);

@@ -10,15 +10,61 @@
 #include "absl/strings/str_split.h"
 #include "client/commands.h"
 #include "client/format.h"
+#include "proto/access_token.h"
 #include "proto/convert/case_convert.h"
 
 namespace rotortrim::client {
 
+namespace {
+
+std::string& AccessToken() {
+  static std::string token;
+  return token;
+}
+
+// Adds the authorization metadata to every call of a channel.
+class TokenInterceptor final : public grpc::experimental::Interceptor {
+ public:
+  explicit TokenInterceptor(std::string value) : value_(std::move(value)) {}
+  void Intercept(grpc::experimental::InterceptorBatchMethods* methods) override {
+    if (methods->QueryInterceptionHookPoint(
+            grpc::experimental::InterceptionHookPoints::PRE_SEND_INITIAL_METADATA)) {
+      methods->GetSendInitialMetadata()->insert({kAuthorizationKey, value_});
+    }
+    methods->Proceed();
+  }
+
+ private:
+  std::string value_;
+};
+
+class TokenInterceptorFactory final : public grpc::experimental::ClientInterceptorFactoryInterface {
+ public:
+  explicit TokenInterceptorFactory(std::string value) : value_(std::move(value)) {}
+  grpc::experimental::Interceptor* CreateClientInterceptor(
+      grpc::experimental::ClientRpcInfo*) override {
+    return new TokenInterceptor(value_);
+  }
+
+ private:
+  std::string value_;
+};
+
+}  // namespace
+
+void SetAccessToken(const std::string& token) { AccessToken() = token; }
+
 std::unique_ptr<v1::TrimCoordinator::Stub> Connect(const std::string& server) {
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(256 << 20);
-  return v1::TrimCoordinator::NewStub(
-      grpc::CreateCustomChannel(server, grpc::InsecureChannelCredentials(), args));
+  if (AccessToken().empty()) {
+    return v1::TrimCoordinator::NewStub(
+        grpc::CreateCustomChannel(server, grpc::InsecureChannelCredentials(), args));
+  }
+  std::vector<std::unique_ptr<grpc::experimental::ClientInterceptorFactoryInterface>> factories;
+  factories.push_back(std::make_unique<TokenInterceptorFactory>(BearerValue(AccessToken())));
+  return v1::TrimCoordinator::NewStub(grpc::experimental::CreateCustomChannelWithInterceptors(
+      server, grpc::InsecureChannelCredentials(), args, std::move(factories)));
 }
 
 void SetDeadline(grpc::ClientContext& ctx, int seconds) {
@@ -31,6 +77,9 @@ int RpcError(const std::string& server, const grpc::Status& s) {
     case grpc::StatusCode::DEADLINE_EXCEEDED:
       std::cerr << "trimctl: cannot reach trimd at " << server << ": " << s.error_message() << "\n";
       return kUnreachable;
+    case grpc::StatusCode::UNAUTHENTICATED:
+      std::cerr << "trimctl: " << server << ": " << s.error_message() << "\n";
+      return kBadInput;
     case grpc::StatusCode::INVALID_ARGUMENT:
     case grpc::StatusCode::NOT_FOUND:
     case grpc::StatusCode::FAILED_PRECONDITION:

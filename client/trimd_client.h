@@ -13,6 +13,12 @@
 
 namespace rotortrim::client {
 
+// The access token every later channel sends (proto/access_token.h); set
+// once by trimctl's main from --token-file / ROTORTRIM_TOKEN_FILE. Empty:
+// none (a trimd without --token-file, or the private trimd of --local,
+// ignores it either way).
+void SetAccessToken(const std::string& token);
+
 std::unique_ptr<v1::TrimCoordinator::Stub> Connect(const std::string& server);
 
 // Deadline of a unary RPC.

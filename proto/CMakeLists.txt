@@ -33,4 +33,9 @@ add_library(rotortrim_build_info STATIC ${BUILD_INFO_CC})
 add_dependencies(rotortrim_build_info rotortrim_build_id)
 target_include_directories(rotortrim_build_info PUBLIC ${PROJECT_SOURCE_DIR})
 
+# The access token (proto/access_token.h): read by trimd, trimctl and workers.
+add_library(rotortrim_access_token STATIC access_token.cc)
+target_include_directories(rotortrim_access_token PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rotortrim_access_token PUBLIC absl::statusor absl::strings absl::str_format)
+
 add_subdirectory(convert)

@@ -58,6 +58,10 @@ absl::Status LocalWorkers::Start(const LocalWorkerOptions& o) {
       args.push_back("--external");
       args.push_back(x);
     }
+    if (!o.token_file.empty()) {
+      args.push_back("--token-file");
+      args.push_back(o.token_file);
+    }
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);

@@ -20,6 +20,7 @@ struct LocalWorkerOptions {
   std::string mpirun = "mpirun";
   // `--external NAME=COMMAND` of each worker (docs/external_solvers.md).
   std::vector<std::string> external;
+  std::string token_file;  // trimd's --token-file, passed on (empty: none)
 };
 
 class LocalWorkers {

@@ -10,6 +10,7 @@
 #include <iostream>
 #include <thread>
 
+#include "proto/access_token.h"
 #include "proto/build_info.h"
 #include "server/local_workers.h"
 #include "server/rpc/job_manager.h"
@@ -39,7 +40,20 @@ int main(int argc, char** argv) {
       ->expected(1)
       ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  std::string token_file;
+  app.add_option("--token-file", token_file,
+                 "require the access token in FILE (mode 600) of every client and worker "
+                 "(docs/deployment.md)");
   CLI11_PARSE(app, argc, argv);
+  std::string token;
+  if (!token_file.empty()) {
+    absl::StatusOr<std::string> t = rotortrim::ReadTokenFile(token_file);
+    if (!t.ok()) {
+      std::cerr << "trimd: --token-file: " << t.status().message() << "\n";
+      return 2;
+    }
+    token = *t;
+  }
 
   // Signals are taken synchronously by the main thread; block them first so
   // every thread started below inherits the mask.
@@ -58,7 +72,8 @@ int main(int argc, char** argv) {
   (*store)->EnableGroupCommit();
   rotortrim::server::WorkerPool pool;
   rotortrim::server::JobManager jobs(store->get(), &pool);
-  rotortrim::server::TrimService service(&jobs, &pool, store->get());
+  rotortrim::server::TrimService service(&jobs, &pool, store->get(),
+                                         rotortrim::server::AccessCheck(token));
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -89,6 +104,7 @@ int main(int argc, char** argv) {
         worker_binary.empty() ? rotortrim::server::ExecutableDir() + "/trim-worker" : worker_binary;
     o.mpirun = mpirun;
     o.external = worker_external;
+    o.token_file = token_file;
     if (auto s = workers.Start(o); !s.ok()) {
       std::cerr << "trimd: " << s.message() << "\n";
       server->Shutdown();
@@ -99,7 +115,10 @@ int main(int argc, char** argv) {
   std::printf("trimd listening on %s\n", bound.c_str());
   std::fflush(stdout);
   std::cerr << "trimd: store " << store_path << ", " << local_workers << " local workers x "
-            << worker_ranks << " ranks\n";
+            << worker_ranks << " ranks"
+            << (token.empty() ? std::string(", no access token")
+                              : ", access token of " + token_file)
+            << "\n";
   std::thread ready;
   if (local_workers > 0) {
     // Second readiness line, for tools that want every local worker connected.

@@ -3,6 +3,8 @@
 #include <chrono>
 #include <iostream>
 
+#include "proto/access_token.h"
+
 namespace rotortrim::worker {
 namespace {
 int64_t NowUs() {
@@ -22,7 +24,7 @@ CoordinatorSession::~CoordinatorSession() {
   if (heartbeat_.joinable()) heartbeat_.join();
 }
 
-void CoordinatorSession::Serve(RunFn run) {
+grpc::Status CoordinatorSession::Serve(RunFn run) {
   run_ = std::move(run);
   grpc::ChannelArguments args;
   args.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS, 10'000);
@@ -48,6 +50,8 @@ void CoordinatorSession::Serve(RunFn run) {
   second_.join();
   heartbeat_.join();
   Disconnect();  // a stream still open at the stop
+  std::lock_guard lock(mu_);
+  return refused_;
 }
 
 void CoordinatorSession::Role(bool may_run) {
@@ -126,6 +130,9 @@ bool CoordinatorSession::Connect() {
     // A worker that lives and dies with its coordinator fails fast when the
     // coordinator is gone; others wait for it to come (back).
     context_->set_wait_for_ready(!options_.exit_on_disconnect);
+    if (!options_.token.empty()) {
+      context_->AddMetadata(kAuthorizationKey, BearerValue(options_.token));
+    }
   }
   std::unique_ptr<Stream> stream = stub_->WorkerSession(context_.get());
   {
@@ -160,6 +167,10 @@ void CoordinatorSession::Disconnect() {
   std::unique_lock lock(mu_);
   queue_.clear();  // the coordinator re-queues what this session held
   if (options_.exit_on_disconnect) stopping_ = true;
+  if (status.error_code() == grpc::StatusCode::UNAUTHENTICATED) {
+    refused_ = status;  // another attempt would be refused too
+    stopping_ = true;
+  }
   if (stopping_) {
     cv_.notify_all();
     stop_cv_.notify_all();

@@ -38,6 +38,7 @@ struct SessionOptions {
   std::map<std::string, int> model_revisions;  // of the built-in models
   int ranks = 1;
   std::string build_id;
+  std::string token;                // access token (proto/access_token.h); empty: none
   bool exit_on_disconnect = false;  // end the session when the stream drops
   // Whether `run` may be called from the session's second thread (the MPI
   // thread level allows MPI calls from it, or the job has one rank). If
@@ -54,8 +55,10 @@ class CoordinatorSession {
 
   // Serves assignments until Stop(): each is passed to `run` (one at a time,
   // on this thread or the session's second one) and its result sent back.
-  // Returns once both threads are done; call once.
-  void Serve(RunFn run);
+  // Returns once both threads are done; call once. OK after Stop() or a
+  // disconnect with exit_on_disconnect; the coordinator's UNAUTHENTICATED
+  // status when it refused the access token (the session does not retry).
+  grpc::Status Serve(RunFn run);
   // True once the coordinator cancelled this dispatch of the evaluation (or
   // the session is stopping).
   bool IsCancelled(const v1::Assignment& assignment);
@@ -96,6 +99,7 @@ class CoordinatorSession {
   std::deque<v1::Assignment> queue_;  // read while the other thread was running one
   std::set<std::pair<std::string, int>> cancelled_;  // (evaluation id, attempt; 0: any)
   bool stopping_ = false;
+  grpc::Status refused_;  // why the coordinator refused the session
   std::chrono::milliseconds backoff_{100};
 
   // The current stream. Created and destroyed only by the thread holding the

@@ -16,6 +16,7 @@
 #include <string>
 #include <thread>
 
+#include "proto/access_token.h"
 #include "proto/build_info.h"
 #include "proto/convert/case_convert.h"
 #include "worker/aero/model_revision.h"
@@ -81,6 +82,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--keep-external-dirs", external.keep_directories,
                "keep each external evaluation's directory after a success too");
+  std::string token_file;
+  if (const char* env = std::getenv("ROTORTRIM_TOKEN_FILE"); env && *env) token_file = env;
+  app.add_option("--token-file", token_file,
+                 "access token of a trimd started with --token-file (env ROTORTRIM_TOKEN_FILE)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -107,6 +112,17 @@ int main(int argc, char** argv) {
     }
     external.solvers.push_back(*solver);
   }
+  std::string token;
+  if (!token_file.empty()) {
+    absl::StatusOr<std::string> t = rotortrim::ReadTokenFile(token_file);
+    if (!t.ok()) {
+      if (mpi.rank() == 0)
+        std::cerr << "trim-worker: --token-file: " << t.status().message() << "\n";
+      MPI_Finalize();
+      return 2;
+    }
+    token = *t;
+  }
   if (name.empty()) {
     char host[256] = {};
     gethostname(host, sizeof host - 1);
@@ -127,6 +143,7 @@ int main(int argc, char** argv) {
     }
     o.ranks = mpi.size();
     o.build_id = rotortrim::BuildId();
+    o.token = token;
     o.exit_on_disconnect = exit_on_disconnect;
     o.run_on_any_thread = mpi.size() == 1 || provided >= MPI_THREAD_SERIALIZED;
     rotortrim::worker::CoordinatorSession session(o);
@@ -137,7 +154,7 @@ int main(int argc, char** argv) {
     });
     // Each assignment: broadcast to the other ranks (which parse these bytes,
     // serialized from a valid message) and computed by all.
-    session.Serve([&](const rotortrim::v1::Assignment& a) {
+    const grpc::Status refused = session.Serve([&](const rotortrim::v1::Assignment& a) {
       if (a.layer().model() == "external") {
         // The command is the parallel job; the other ranks stay idle.
         return rotortrim::worker::EvaluateExternal(a, external,
@@ -150,6 +167,12 @@ int main(int argc, char** argv) {
     // The signal thread may still be in sigwait if the stop came otherwise.
     pthread_kill(signal_thread.native_handle(), SIGTERM);
     signal_thread.join();
+    if (!refused.ok()) {
+      std::cerr << "trim-worker " << name << ": " << o.coordinator
+                << " refused it: " << refused.error_message() << "\n";
+      MPI_Finalize();
+      return 2;
+    }
   } else {
     while (true) {
       const std::optional<std::string> command = mpi.Broadcast(std::nullopt);

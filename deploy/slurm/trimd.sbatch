@@ -10,7 +10,9 @@
 # The store ($ROTORTRIM_DIR/trimd.sqlite) keeps every evaluation and job: when
 # this job ends (time limit, node failure), submitting it again resumes the
 # jobs where they were. ROTORTRIM_ADVERTISE_HOST: the host name written to
-# trimd.address (default: hostname -f); ROTORTRIM_PORT: a fixed port.
+# trimd.address (default: hostname -f); ROTORTRIM_PORT: a fixed port;
+# ROTORTRIM_TOKEN_FILE: require the access token in that file (mode 600) of
+# every client and worker (the same variable gives it to them).
 #SBATCH --job-name=trimd
 #SBATCH --ntasks=1
 #SBATCH --cpus-per-task=2
@@ -22,7 +24,9 @@ DIR=${ROTORTRIM_DIR:-${SLURM_SUBMIT_DIR:-$PWD}}
 BIN=${ROTORTRIM_BIN:-${SLURM_SUBMIT_DIR:-$PWD}/build/bin}
 mkdir -p "$DIR"
 rm -f "$DIR/trimd.address"
-"$BIN/trimd" --listen "0.0.0.0:${ROTORTRIM_PORT:-0}" --store "$DIR/trimd.sqlite" |
+TOKEN=()
+[ -n "${ROTORTRIM_TOKEN_FILE:-}" ] && TOKEN=(--token-file "$ROTORTRIM_TOKEN_FILE")
+"$BIN/trimd" --listen "0.0.0.0:${ROTORTRIM_PORT:-0}" --store "$DIR/trimd.sqlite" "${TOKEN[@]}" |
   while IFS= read -r line; do
     echo "$line"
     case "$line" in

@@ -7,17 +7,30 @@
 #include "server/rpc/worker_session.h"
 
 namespace rotortrim::server {
+namespace {
 
-grpc::Status TrimService::SubmitTrim(grpc::ServerContext*, const v1::TrimRequest* req,
+// A worker stream refused at its start (the access check failed).
+class RefusedSession final
+    : public grpc::ServerBidiReactor<v1::WorkerMessage, v1::CoordinatorMessage> {
+ public:
+  explicit RefusedSession(const grpc::Status& status) { Finish(status); }
+  void OnDone() override { delete this; }
+};
+
+}  // namespace
+
+grpc::Status TrimService::SubmitTrim(grpc::ServerContext* ctx, const v1::TrimRequest* req,
                                      v1::SubmitTrimResponse* resp) {
+  if (grpc::Status a = access_.Check(*ctx); !a.ok()) return a;
   absl::StatusOr<std::string> id = jobs_->Submit(*req);
   if (!id.ok()) return ToGrpc(id.status());
   resp->set_job_id(*id);
   return grpc::Status::OK;
 }
 
-grpc::Status TrimService::GetTrim(grpc::ServerContext*, const v1::GetTrimRequest* req,
+grpc::Status TrimService::GetTrim(grpc::ServerContext* ctx, const v1::GetTrimRequest* req,
                                   v1::Job* resp) {
+  if (grpc::Status a = access_.Check(*ctx); !a.ok()) return a;
   if (req->job_id().empty()) return ToGrpc(absl::InvalidArgumentError("job_id: empty"));
   absl::StatusOr<v1::Job> job = jobs_->Get(req->job_id());
   if (!job.ok()) return ToGrpc(job.status());
@@ -27,6 +40,7 @@ grpc::Status TrimService::GetTrim(grpc::ServerContext*, const v1::GetTrimRequest
 
 grpc::Status TrimService::WatchTrim(grpc::ServerContext* ctx, const v1::WatchTrimRequest* req,
                                     grpc::ServerWriter<v1::JobEvent>* writer) {
+  if (grpc::Status a = access_.Check(*ctx); !a.ok()) return a;
   if (req->job_id().empty()) return ToGrpc(absl::InvalidArgumentError("job_id: empty"));
   const bool summary_only = req->summary_only();
   return ToGrpc(jobs_->Watch(
@@ -34,8 +48,9 @@ grpc::Status TrimService::WatchTrim(grpc::ServerContext* ctx, const v1::WatchTri
       [&] { return ctx->IsCancelled(); }, summary_only));
 }
 
-grpc::Status TrimService::CancelTrim(grpc::ServerContext*, const v1::CancelTrimRequest* req,
+grpc::Status TrimService::CancelTrim(grpc::ServerContext* ctx, const v1::CancelTrimRequest* req,
                                      v1::CancelTrimResponse* resp) {
+  if (grpc::Status a = access_.Check(*ctx); !a.ok()) return a;
   if (req->job_id().empty()) return ToGrpc(absl::InvalidArgumentError("job_id: empty"));
   absl::StatusOr<v1::Job> job = jobs_->Cancel(req->job_id());
   if (!job.ok()) return ToGrpc(job.status());
@@ -43,8 +58,9 @@ grpc::Status TrimService::CancelTrim(grpc::ServerContext*, const v1::CancelTrimR
   return grpc::Status::OK;
 }
 
-grpc::Status TrimService::ListTrims(grpc::ServerContext*, const v1::ListTrimsRequest* req,
+grpc::Status TrimService::ListTrims(grpc::ServerContext* ctx, const v1::ListTrimsRequest* req,
                                     v1::ListTrimsResponse* resp) {
+  if (grpc::Status a = access_.Check(*ctx); !a.ok()) return a;
   if (req->page_size() < 0) return ToGrpc(absl::InvalidArgumentError("page_size: negative"));
   absl::StatusOr<store::JobPage> page = store_->ListJobs(req->page_size(), req->page_token());
   if (!page.ok()) return ToGrpc(page.status());
@@ -60,9 +76,10 @@ grpc::Status TrimService::ListTrims(grpc::ServerContext*, const v1::ListTrimsReq
   return grpc::Status::OK;
 }
 
-grpc::Status TrimService::QueryEvaluations(grpc::ServerContext*,
+grpc::Status TrimService::QueryEvaluations(grpc::ServerContext* ctx,
                                            const v1::QueryEvaluationsRequest* req,
                                            v1::QueryEvaluationsResponse* resp) {
+  if (grpc::Status a = access_.Check(*ctx); !a.ok()) return a;
   if (req->page_size() < 0) return ToGrpc(absl::InvalidArgumentError("page_size: negative"));
   store::EvaluationFilter f{req->job_id(), req->status(), req->model()};
   absl::StatusOr<store::EvaluationPage> page =
@@ -73,8 +90,9 @@ grpc::Status TrimService::QueryEvaluations(grpc::ServerContext*,
   return grpc::Status::OK;
 }
 
-grpc::Status TrimService::ListWorkers(grpc::ServerContext*, const v1::ListWorkersRequest* req,
+grpc::Status TrimService::ListWorkers(grpc::ServerContext* ctx, const v1::ListWorkersRequest* req,
                                       v1::ListWorkersResponse* resp) {
+  if (grpc::Status a = access_.Check(*ctx); !a.ok()) return a;
   if (req->wait_for() > 0) {
     const double t = req->wait_timeout_s() > 0 ? req->wait_timeout_s() : 60.0;
     if (!pool_->WaitForWorkers(req->wait_for(),
@@ -87,9 +105,10 @@ grpc::Status TrimService::ListWorkers(grpc::ServerContext*, const v1::ListWorker
   return grpc::Status::OK;
 }
 
-grpc::Status TrimService::InvalidateEvaluations(grpc::ServerContext*,
+grpc::Status TrimService::InvalidateEvaluations(grpc::ServerContext* ctx,
                                                 const v1::InvalidateEvaluationsRequest* req,
                                                 v1::InvalidateEvaluationsResponse* resp) {
+  if (grpc::Status a = access_.Check(*ctx); !a.ok()) return a;
   absl::StatusOr<int64_t> n = store_->Invalidate(req->job_id(), req->model(), req->build_id());
   if (!n.ok()) return ToGrpc(n.status());
   resp->set_invalidated(*n);
@@ -98,6 +117,7 @@ grpc::Status TrimService::InvalidateEvaluations(grpc::ServerContext*,
 
 grpc::ServerBidiReactor<v1::WorkerMessage, v1::CoordinatorMessage>* TrimService::WorkerSession(
     grpc::CallbackServerContext* ctx) {
+  if (grpc::Status a = access_.Check(*ctx); !a.ok()) return new RefusedSession(a);
   return new WorkerSessionReactor(ctx, pool_);
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "rotortrim/v1/trim.grpc.pb.h"
+#include "server/rpc/access_check.h"
 #include "server/rpc/job_manager.h"
 #include "server/rpc/worker_pool.h"
 #include "server/store/evaluation_store.h"
@@ -10,12 +11,13 @@
 namespace rotortrim::server {
 
 // WorkerSession is served by a callback reactor (server/rpc/worker_session.h);
-// the other methods are synchronous.
+// the other methods are synchronous. Every method first checks `access`.
 class TrimService final
     : public v1::TrimCoordinator::WithCallbackMethod_WorkerSession<v1::TrimCoordinator::Service> {
  public:
-  TrimService(JobManager* jobs, WorkerPool* pool, store::EvaluationStore* store)
-      : jobs_(jobs), pool_(pool), store_(store) {}
+  TrimService(JobManager* jobs, WorkerPool* pool, store::EvaluationStore* store,
+              AccessCheck access = AccessCheck())
+      : jobs_(jobs), pool_(pool), store_(store), access_(std::move(access)) {}
 
   grpc::Status SubmitTrim(grpc::ServerContext*, const v1::TrimRequest*,
                           v1::SubmitTrimResponse*) override;
@@ -39,6 +41,7 @@ class TrimService final
   JobManager* jobs_;
   WorkerPool* pool_;
   store::EvaluationStore* store_;
+  const AccessCheck access_;
 };
 
 }  // namespace rotortrim::server

@@ -6,3 +6,6 @@ target_link_libraries(shipped_cases_test PRIVATE rotortrim_casefile rotortrim_co
   GTest::gtest_main)
 target_compile_definitions(shipped_cases_test PRIVATE ROTORTRIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME shipped_cases_test COMMAND shipped_cases_test)
+add_executable(access_token_test access_token_test.cc)
+target_link_libraries(access_token_test PRIVATE rotortrim_access_token GTest::gtest_main)
+add_test(NAME access_token_test COMMAND access_token_test)

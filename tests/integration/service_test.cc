@@ -37,10 +37,18 @@ class ServiceTest : public ::testing::Test {
   void TearDown() override { std::filesystem::remove_all(dir_); }
 
   // Starts trimd with `workers` local mpirun jobs; returns its address.
-  std::string StartTrimd(int workers, int ranks = 1) {
-    trimd_ = std::make_unique<Process>(std::vector<std::string>{
-        kTrimd, "--listen", "127.0.0.1:0", "--store", dir_ + "/store.sqlite", "--local-workers",
-        std::to_string(workers), "--worker-ranks", std::to_string(ranks)});
+  std::string StartTrimd(int workers, int ranks = 1, const std::vector<std::string>& extra = {}) {
+    std::vector<std::string> args = {kTrimd,
+                                     "--listen",
+                                     "127.0.0.1:0",
+                                     "--store",
+                                     dir_ + "/store.sqlite",
+                                     "--local-workers",
+                                     std::to_string(workers),
+                                     "--worker-ranks",
+                                     std::to_string(ranks)};
+    args.insert(args.end(), extra.begin(), extra.end());
+    trimd_ = std::make_unique<Process>(args);
     bool ok = false;
     const std::string addr = trimd_->ReadUntil("trimd listening on ", &ok);
     EXPECT_TRUE(ok) << "trimd did not become ready";
@@ -147,6 +155,58 @@ TEST_F(ServiceTest, ForwardFlightTrimsThroughTrimdAndTwoMpiWorkers) {
     }
   }
   EXPECT_TRUE(overlapped) << "no two evaluations of an iteration ran at the same time";
+}
+
+// trimd --token-file: clients and workers without the token are refused
+// with a message that says what to give; with it everything works, and its
+// own local workers get it.
+TEST_F(ServiceTest, AnAccessTokenKeepsOutClientsAndWorkersWithoutIt) {
+  const std::string token = dir_ + "/token", wrong = dir_ + "/wrong";
+  std::ofstream(token) << "0123456789abcdef0123456789abcdef\n";
+  std::ofstream(wrong) << "fedcba9876543210fedcba9876543210\n";
+  ASSERT_EQ(chmod(token.c_str(), 0600), 0);
+  ASSERT_EQ(chmod(wrong.c_str(), 0600), 0);
+  const std::string addr = StartTrimd(1, 1, {"--token-file", token});
+
+  RunResult none = RunCommand({kTrimctl, "--server", addr, "jobs"}, true);
+  EXPECT_EQ(none.exit_code, 2) << none.output;
+  EXPECT_NE(none.output.find("trimd requires an access token: give the client or worker "
+                             "--token-file FILE or ROTORTRIM_TOKEN_FILE=FILE"),
+            std::string::npos)
+      << none.output;
+  RunResult refused =
+      RunCommand({kTrimctl, "--server", addr, "--token-file", wrong, "submit", case_path_}, true);
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("trimd refused the access token"), std::string::npos)
+      << refused.output;
+
+  // A worker without the token is refused and exits instead of retrying.
+  Process intruder({"/usr/bin/mpirun", "--oversubscribe", "--bind-to", "none", "--mca",
+                    "btl_vader_single_copy_mechanism", "none", "-np", "1", WORKER_PATH,
+                    "--coordinator", addr, "--name", "intruder"},
+                   true);
+  const std::string said = intruder.ReadAll();
+  EXPECT_NE(intruder.Wait(), 0);
+  EXPECT_NE(
+      said.find("trim-worker intruder: " + addr + " refused it: trimd requires an access token"),
+      std::string::npos)
+      << said;
+
+  // With the token (here from the environment): submitted, computed by the
+  // local worker trimd gave its token, converged.
+  RunResult submit = RunCommand({"/usr/bin/env", "ROTORTRIM_TOKEN_FILE=" + token, kTrimctl,
+                                 "--server", addr, "submit", case_path_, "--watch"},
+                                true);
+  EXPECT_EQ(submit.exit_code, 0) << submit.output;
+  EXPECT_NE(submit.output.find("converged"), std::string::npos) << submit.output;
+  RunResult workers = RunCommand(
+      {kTrimctl, "--server", addr, "--token-file", token, "workers", "--format", "json"});
+  ASSERT_EQ(workers.exit_code, 0) << workers.output;
+  const auto w = nlohmann::json::parse(workers.output);
+  ASSERT_EQ(w.size(), 1u) << workers.output;  // the intruder never registered
+  EXPECT_EQ(w[0]["name"], "local-1");
+  EXPECT_GE(w[0]["evaluations_done"].get<int>(), 4);
+  EXPECT_EQ(StopTrimd(), 0);
 }
 
 // The forward case trimmed by the actuator model, then by a coarse unsteady

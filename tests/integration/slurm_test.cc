@@ -4,6 +4,7 @@
 // trim submitted with trimctl that the Slurm worker computes.
 #include <gtest/gtest.h>
 #include <stdlib.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -128,11 +129,23 @@ class SlurmTest : public ::testing::Test {
   std::vector<std::string> jobs_;
 };
 
+// With an access token (ROTORTRIM_TOKEN_FILE, exported to both jobs): the
+// two batch scripts hand it to trimd and the worker.
 TEST_F(SlurmTest, TrimdAndAnMpiWorkerAsSlurmJobsTrimACase) {
-  const std::string worker_job = SubmitTrimdAndWorker({"--ntasks=2"}, "");
+  const std::string token = dir_ + "/token";
+  std::ofstream(token) << "slurm-test-token-0123456789\n";
+  ASSERT_EQ(chmod(token.c_str(), 0600), 0);
+  const std::string worker_job =
+      SubmitTrimdAndWorker({"--ntasks=2"}, "", ",ROTORTRIM_TOKEN_FILE=" + token);
   ASSERT_FALSE(worker_job.empty());
+  RunResult refused = RunCommand({kTrimctl, "--server", address_, "jobs"}, true);
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("trimd requires an access token"), std::string::npos)
+      << refused.output;
   // Queued until the Slurm worker connects, then computed by it.
+  setenv("ROTORTRIM_TOKEN_FILE", token.c_str(), 1);
   const nlohmann::json e = TrimAndListEvaluations(case_path_, worker_job, 2);
+  unsetenv("ROTORTRIM_TOKEN_FILE");
   ASSERT_GT(e.size(), 3u);
   for (const auto& row : e) EXPECT_EQ(row["worker"], "slurm-" + worker_job);
 }

@@ -1,0 +1,26 @@
+// The access token that trimd can require of every client and worker (trimd
+// --token-file): a shared secret in a file only its owner may read, sent as
+// gRPC metadata "authorization: Bearer TOKEN" (docs/deployment.md, "Access
+// token"). Plain text over the network: it keeps other users of a cluster
+// out, it does not encrypt.
+#pragma once
+
+#include <string>
+
+#include "absl/status/statusor.h"
+
+namespace rotortrim {
+
+// The metadata key and the value that carries `token`.
+inline constexpr char kAuthorizationKey[] = "authorization";
+inline std::string BearerValue(const std::string& token) { return "Bearer " + token; }
+
+// The token in `path`: its first line without surrounding white space.
+// Errors name the file: missing or unreadable, readable or writable by group
+// or others (chmod 600), empty, or shorter than 16 characters.
+absl::StatusOr<std::string> ReadTokenFile(const std::string& path);
+
+// `a == b` in time that does not depend on where they differ.
+bool TokensEqual(const std::string& a, const std::string& b);
+
+}  // namespace rotortrim
