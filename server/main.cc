@@ -70,6 +70,11 @@ int main(int argc, char** argv) {
     return 2;
   }
   (*store)->EnableGroupCommit();
+  if (const std::string& fs = (*store)->network_filesystem(); !fs.empty()) {
+    std::cerr << "trimd: store " << store_path << " is on a network filesystem (" << fs
+              << "): trimd holds it exclusively, so sqlite3 readers wait until trimd stops "
+                 "(trimctl reads it any time); a local disk is faster\n";
+  }
   rotortrim::server::WorkerPool pool;
   rotortrim::server::JobManager jobs(store->get(), &pool);
   rotortrim::server::TrimService service(&jobs, &pool, store->get(),

@@ -23,6 +23,12 @@ set -euo pipefail
 DIR=${ROTORTRIM_DIR:-${SLURM_SUBMIT_DIR:-$PWD}}
 BIN=${ROTORTRIM_BIN:-${SLURM_SUBMIT_DIR:-$PWD}/build/bin}
 mkdir -p "$DIR"
+# A trimd still running on this store keeps it (trimd refuses a second one):
+# leave its address file alone and say who has it.
+if ! flock -n "$DIR/trimd.sqlite.lock" true; then
+  echo "trimd.sbatch: $DIR/trimd.sqlite is in use by another trimd ($(cat "$DIR/trimd.sqlite.lock")); not starting" >&2
+  exit 2
+fi
 rm -f "$DIR/trimd.address"
 TOKEN=()
 [ -n "${ROTORTRIM_TOKEN_FILE:-}" ] && TOKEN=(--token-file "$ROTORTRIM_TOKEN_FILE")

@@ -231,6 +231,8 @@ v1::Evaluation EvalFromRow(const Stmt& s) {
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<EvaluationStore>> EvaluationStore::Open(const std::string& path) {
+  absl::StatusOr<StoreLock> lock = StoreLock::Acquire(path);
+  if (!lock.ok()) return lock.status();
   sqlite3* db = nullptr;
   if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) !=
       SQLITE_OK) {
@@ -238,8 +240,15 @@ absl::StatusOr<std::unique_ptr<EvaluationStore>> EvaluationStore::Open(const std
     sqlite3_close(db);
     return absl::FailedPreconditionError(absl::StrCat(path, ": cannot open store: ", msg));
   }
-  std::unique_ptr<EvaluationStore> store(new EvaluationStore(db));
+  std::unique_ptr<EvaluationStore> store(new EvaluationStore(db, std::move(*lock)));
   sqlite3_busy_timeout(db, 5000);
+  store->network_filesystem_ = NetworkFilesystemOf(path);
+  if (!store->network_filesystem_.empty()) {
+    // Before WAL is entered: in exclusive locking mode SQLite keeps the WAL
+    // index in heap memory instead of a shared-memory file, which a network
+    // filesystem does not keep coherent.
+    if (auto s = store->Exec("PRAGMA locking_mode=EXCLUSIVE"); !s.ok()) return s;
+  }
   {
     Stmt check(db, "PRAGMA quick_check");
     if (!check.status().ok() || check.Step() != SQLITE_ROW || check.Text(0) != "ok") {

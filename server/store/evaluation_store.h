@@ -1,6 +1,7 @@
 // SQLite store of trim jobs, their iteration history and every evaluation
 // (dispatched and finished). One connection guarded by a mutex: trimd is the
-// only writer. WAL journal, synchronous=NORMAL (see docs/store.md).
+// only writer, and the store's lock (store_lock.h) keeps a second one out.
+// WAL journal, synchronous=NORMAL (see docs/store.md).
 #pragma once
 
 #include <condition_variable>
@@ -15,6 +16,7 @@
 
 #include "absl/status/statusor.h"
 #include "rotortrim/v1/trim.pb.h"
+#include "server/store/store_lock.h"
 
 struct sqlite3;
 
@@ -51,9 +53,14 @@ struct JobPage {
 
 class EvaluationStore {
  public:
-  // Opens (creating if absent) and checks the file: refuses a newer schema
-  // version or a file that fails the integrity check.
+  // Locks (refusing a store another process has open), opens (creating if
+  // absent) and checks the file: refuses a newer schema version or a file
+  // that fails the integrity check. On a network filesystem the connection
+  // keeps its lock (locking_mode EXCLUSIVE): the WAL index then lives in
+  // trimd's memory, and other readers wait until trimd stops.
   static absl::StatusOr<std::unique_ptr<EvaluationStore>> Open(const std::string& path);
+  // The network filesystem the store is on ("nfs", "lustre", ...; "" local).
+  const std::string& network_filesystem() const { return network_filesystem_; }
   ~EvaluationStore();
   EvaluationStore(const EvaluationStore&) = delete;
   EvaluationStore& operator=(const EvaluationStore&) = delete;
@@ -102,7 +109,7 @@ class EvaluationStore {
   absl::Status WriteError();
 
  private:
-  explicit EvaluationStore(sqlite3* db) : db_(db) {}
+  EvaluationStore(sqlite3* db, StoreLock lock) : db_(db), lock_(std::move(lock)) {}
   absl::Status Exec(const char* sql);
   // Runs `op` (SQL on db_, no locking of its own) now under mu_, or queues it
   // for the group-commit writer. `transaction`: direct writes get their own.
@@ -111,6 +118,8 @@ class EvaluationStore {
   void WriterLoop();
 
   sqlite3* db_;
+  StoreLock lock_;  // released after the connection closes
+  std::string network_filesystem_;
   std::mutex mu_;  // the connection
   bool group_commit_ = false;
   std::mutex queue_mu_;

@@ -157,6 +157,24 @@ TEST_F(ServiceTest, ForwardFlightTrimsThroughTrimdAndTwoMpiWorkers) {
   EXPECT_TRUE(overlapped) << "no two evaluations of an iteration ran at the same time";
 }
 
+// A second trimd on the store of a running one is refused at start, naming
+// the first (two coordinators would resume the same jobs twice).
+TEST_F(ServiceTest, ASecondTrimdOnTheSameStoreIsRefused) {
+  StartTrimd(0);
+  RunResult second =
+      RunCommand({kTrimd, "--listen", "127.0.0.1:0", "--store", dir_ + "/store.sqlite"}, true);
+  EXPECT_EQ(second.exit_code, 2) << second.output;
+  EXPECT_NE(
+      second.output.find("trimd: " + dir_ + "/store.sqlite: store in use by another trimd (pid " +
+                         std::to_string(trimd_->pid()) + " on "),
+      std::string::npos)
+      << second.output;
+  EXPECT_EQ(StopTrimd(), 0);
+  // Once it has stopped, the store opens again.
+  StartTrimd(0);
+  EXPECT_EQ(StopTrimd(), 0);
+}
+
 // trimd --token-file: clients and workers without the token are refused
 // with a message that says what to give; with it everything works, and its
 // own local workers get it.

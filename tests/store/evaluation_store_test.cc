@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 #include <stdlib.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -204,6 +205,37 @@ TEST_F(StoreTest, ReusableLookupIgnoresCacheHitsAndInvalidated) {
   EXPECT_EQ(*(*store)->Invalidate("j1", "", ""), 1);
   EXPECT_FALSE((*(*store)->FindReusable("k1")).has_value());
   EXPECT_FALSE((*store)->Invalidate("", "", "").ok());
+}
+
+// One trimd per store: a second open of the same file is refused, naming the
+// holder, until the first one closes it (the kernel drops the lock with it).
+TEST_F(StoreTest, ASecondOpenOfTheSameStoreIsRefusedUntilTheFirstCloses) {
+  auto first = EvaluationStore::Open(path_);
+  ASSERT_TRUE(first.ok()) << first.status();
+  auto second = EvaluationStore::Open(path_);
+  ASSERT_FALSE(second.ok());
+  EXPECT_EQ(second.status().code(), absl::StatusCode::kFailedPrecondition);
+  const std::string pid = "pid " + std::to_string(getpid()) + " on ";
+  EXPECT_NE(std::string(second.status().message())
+                .find(path_ + ": store in use by another trimd (" + pid),
+            std::string::npos)
+      << second.status();
+  EXPECT_NE(std::string(second.status().message()).find("give this trimd another --store"),
+            std::string::npos);
+  first->reset();
+  auto again = EvaluationStore::Open(path_);
+  EXPECT_TRUE(again.ok()) << again.status();
+}
+
+TEST(StoreLockTest, NetworkFilesystemsAreToldFromLocalOnes) {
+  EXPECT_EQ(NetworkFilesystemName(0x6969), "nfs");
+  EXPECT_EQ(NetworkFilesystemName(0x0bd00bd0), "lustre");
+  EXPECT_EQ(NetworkFilesystemName(0x47504653), "gpfs");
+  EXPECT_EQ(NetworkFilesystemName(static_cast<long>(0xff534d42u)), "cifs");
+  EXPECT_EQ(NetworkFilesystemName(0xef53), "");      // ext4
+  EXPECT_EQ(NetworkFilesystemName(0x58465342), "");  // xfs
+  EXPECT_EQ(NetworkFilesystemName(0x01021994), "");  // tmpfs
+  EXPECT_EQ(NetworkFilesystemOf("/tmp/x.sqlite"), NetworkFilesystemOf("/tmp/y.sqlite"));
 }
 
 TEST(ContentKeyTest, Sha256MatchesKnownVectors) {

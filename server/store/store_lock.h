@@ -1,0 +1,40 @@
+// The one-trimd-per-store lock: an exclusive flock(2) on FILE.lock beside the
+// store FILE, held while the store is open and released by the kernel when
+// the process ends however it ends (kill -9 included). The lock file holds the
+// holder's pid, host and start time, so a second trimd on the same store is
+// refused with who has it. Also classifies the store's filesystem: SQLite's
+// WAL index is shared memory, which network filesystems do not share.
+#pragma once
+
+#include <string>
+
+#include "absl/status/statusor.h"
+
+namespace rotortrim::store {
+
+class StoreLock {
+ public:
+  // Locks `store_path` + ".lock" (created if absent). FailedPrecondition when
+  // another process holds it (naming its pid, host and start) or when the
+  // filesystem has no file locks.
+  static absl::StatusOr<StoreLock> Acquire(const std::string& store_path);
+  StoreLock(StoreLock&& other) noexcept : fd_(other.fd_) { other.fd_ = -1; }
+  StoreLock& operator=(StoreLock&& other) noexcept;
+  StoreLock(const StoreLock&) = delete;
+  StoreLock& operator=(const StoreLock&) = delete;
+  ~StoreLock();
+
+ private:
+  explicit StoreLock(int fd) : fd_(fd) {}
+  int fd_ = -1;
+};
+
+// The kind of filesystem `statfs(2)` reports for f_type `magic`: its name
+// ("nfs", "lustre", "gpfs", ...) if it is a network or cluster filesystem,
+// "" for a local one.
+std::string NetworkFilesystemName(long magic);
+// NetworkFilesystemName of the filesystem holding `path`'s directory ("" when
+// it cannot be told).
+std::string NetworkFilesystemOf(const std::string& path);
+
+}  // namespace rotortrim::store
