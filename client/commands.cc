@@ -103,8 +103,21 @@ int CmdShow(const GlobalOptions& g, const std::string& job_id, const std::string
   return StatusExit(job.status());
 }
 
-int CmdJobs(const GlobalOptions& g, const std::string& format) {
+int CmdJobs(const GlobalOptions& g, const std::string& status, const std::string& format) {
   if (BadFormat(format, {"table", "json"})) return kBadInput;
+  v1::JobStatus st = v1::JOB_STATUS_UNSPECIFIED;
+  if (!status.empty()) {
+    for (int s = v1::JOB_STATUS_QUEUED; s <= v1::JOB_STATUS_CANCELLED; ++s) {
+      if (status == convert::JobStatusName(static_cast<v1::JobStatus>(s))) {
+        st = static_cast<v1::JobStatus>(s);
+      }
+    }
+    if (st == v1::JOB_STATUS_UNSPECIFIED) {
+      std::cerr << "trimctl: --status " << status
+                << ": unknown (queued, running, converged, failed, cancelled)\n";
+      return kBadInput;
+    }
+  }
   auto stub = Connect(g.server);
   std::vector<v1::Job> jobs;
   std::string token;
@@ -113,6 +126,7 @@ int CmdJobs(const GlobalOptions& g, const std::string& format) {
     SetDeadline(ctx);
     v1::ListTrimsRequest req;
     req.set_page_size(500);
+    req.set_status(st);
     req.set_page_token(token);
     v1::ListTrimsResponse resp;
     grpc::Status s = stub->ListTrims(&ctx, req, &resp);

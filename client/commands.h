@@ -18,7 +18,8 @@ int CmdInvalidate(const GlobalOptions& g, const std::string& job_id, const std::
                   const std::string& build_id);
 int CmdWatch(const GlobalOptions& g, const std::string& job_id);
 int CmdShow(const GlobalOptions& g, const std::string& job_id, const std::string& format);
-int CmdJobs(const GlobalOptions& g, const std::string& format);
+// Every job, or those with `status` (queued, running, ...; empty: any).
+int CmdJobs(const GlobalOptions& g, const std::string& status, const std::string& format);
 int CmdEvals(const GlobalOptions& g, const std::string& job_id, const std::string& status,
              const std::string& model, const std::string& format, int limit);
 int CmdCancel(const GlobalOptions& g, const std::string& job_id);

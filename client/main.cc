@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
 
   auto* jobs = app.add_subcommand("jobs", "list jobs");
   jobs->add_option("--format", format, "table | json")->capture_default_str();
+  jobs->add_option("--status", status, "only queued | running | converged | failed | cancelled");
 
   auto* evals = app.add_subcommand("evals", "query recorded evaluations");
   evals->add_option("--job", job_id, "only this job");
@@ -170,7 +171,7 @@ int main(int argc, char** argv) {
   if (*invalidate) return CmdInvalidate(g, job_id, model, build_id);
   if (*watch_cmd) return CmdWatch(g, job_id);
   if (*show) return CmdShow(g, job_id, format);
-  if (*jobs) return CmdJobs(g, format);
+  if (*jobs) return CmdJobs(g, status, format);
   if (*evals) return CmdEvals(g, job_id, status, model, format, limit);
   if (*cancel) return CmdCancel(g, job_id);
   if (*history) return CmdHistory(g, evaluation_id, history_format);

@@ -62,7 +62,8 @@ grpc::Status TrimService::ListTrims(grpc::ServerContext* ctx, const v1::ListTrim
                                     v1::ListTrimsResponse* resp) {
   if (grpc::Status a = access_.Check(*ctx); !a.ok()) return a;
   if (req->page_size() < 0) return ToGrpc(absl::InvalidArgumentError("page_size: negative"));
-  absl::StatusOr<store::JobPage> page = store_->ListJobs(req->page_size(), req->page_token());
+  absl::StatusOr<store::JobPage> page =
+      store_->ListJobs(req->page_size(), req->page_token(), req->status());
   if (!page.ok()) return ToGrpc(page.status());
   for (v1::Job& j : page->jobs) {
     // Active jobs: the live state is fresher than the stored row.

@@ -351,7 +351,8 @@ absl::StatusOr<v1::Job> EvaluationStore::GetJob(const std::string& id) {
   return job;
 }
 
-absl::StatusOr<JobPage> EvaluationStore::ListJobs(int page_size, const std::string& page_token) {
+absl::StatusOr<JobPage> EvaluationStore::ListJobs(int page_size, const std::string& page_token,
+                                                  v1::JobStatus status) {
   Flush();
   if (page_size <= 0) page_size = 100;
   int64_t after = 0;
@@ -359,9 +360,11 @@ absl::StatusOr<JobPage> EvaluationStore::ListJobs(int page_size, const std::stri
     return absl::InvalidArgumentError("page_token: not a token returned by ListTrims");
   }
   std::lock_guard lock(mu_);
-  Stmt s(db_, "SELECT rowid, job FROM jobs WHERE rowid > ?1 ORDER BY rowid LIMIT ?2");
+  Stmt s(db_,
+         "SELECT rowid, job FROM jobs WHERE rowid > ?1 AND (?3 = 0 OR status = ?3) "
+         "ORDER BY rowid LIMIT ?2");
   if (auto st = s.status(); !st.ok()) return st;
-  s.Bind(1, after).Bind(2, page_size + 1);
+  s.Bind(1, after).Bind(2, page_size + 1).Bind(3, static_cast<int64_t>(status));
   JobPage page;
   int64_t last = 0;
   while (s.Step() == SQLITE_ROW) {

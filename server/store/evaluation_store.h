@@ -69,7 +69,9 @@ class EvaluationStore {
   // `history` is stored per iteration by RecordIteration.
   absl::Status PutJob(const v1::Job& job);
   absl::StatusOr<v1::Job> GetJob(const std::string& id);  // NotFound if absent
-  absl::StatusOr<JobPage> ListJobs(int page_size, const std::string& page_token);
+  // Jobs in submission order; only those with `status` unless UNSPECIFIED.
+  absl::StatusOr<JobPage> ListJobs(int page_size, const std::string& page_token,
+                                   v1::JobStatus status = v1::JOB_STATUS_UNSPECIFIED);
   // Jobs whose status is queued or running (to resume after a restart).
   absl::StatusOr<std::vector<std::string>> UnfinishedJobIds();
 

@@ -123,6 +123,20 @@ TEST_F(ServiceTest, ForwardFlightTrimsThroughTrimdAndTwoMpiWorkers) {
   const int evaluations = job["evaluations"].get<int>();
   EXPECT_GE(evaluations, 4);
 
+  RunResult converged =
+      RunCommand({kTrimctl, "--server", addr, "jobs", "--status", "converged", "--format", "json"});
+  EXPECT_EQ(converged.exit_code, 0);
+  EXPECT_EQ(nlohmann::json::parse(converged.output).size(), 1u) << converged.output;
+  RunResult failed =
+      RunCommand({kTrimctl, "--server", addr, "jobs", "--status", "failed", "--format", "json"});
+  EXPECT_EQ(nlohmann::json::parse(failed.output).size(), 0u) << failed.output;
+  RunResult bogus = RunCommand({kTrimctl, "--server", addr, "jobs", "--status", "done"}, true);
+  EXPECT_EQ(bogus.exit_code, 2);
+  EXPECT_NE(bogus.output.find("--status done: unknown (queued, running, converged, failed, "
+                              "cancelled)"),
+            std::string::npos)
+      << bogus.output;
+
   RunResult workers = RunCommand({kTrimctl, "--server", addr, "workers"});
   EXPECT_EQ(workers.exit_code, 0);
   EXPECT_NE(workers.output.find("local-1"), std::string::npos) << workers.output;

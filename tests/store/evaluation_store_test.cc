@@ -123,6 +123,38 @@ TEST_F(StoreTest, JobsSurviveReopenWithHistory) {
   EXPECT_EQ((*store)->GetJob("nope").status().code(), absl::StatusCode::kNotFound);
 }
 
+TEST_F(StoreTest, ListsJobsInSubmissionOrderByStatusAndPage) {
+  auto store = EvaluationStore::Open(path_);
+  ASSERT_TRUE(store.ok());
+  const v1::JobStatus statuses[] = {v1::JOB_STATUS_CONVERGED, v1::JOB_STATUS_FAILED,
+                                    v1::JOB_STATUS_CONVERGED, v1::JOB_STATUS_RUNNING,
+                                    v1::JOB_STATUS_CONVERGED};
+  for (int i = 0; i < 5; ++i) {
+    v1::Job job;
+    job.set_id("j" + std::to_string(i));
+    job.set_status(statuses[i]);
+    ASSERT_TRUE((*store)->PutJob(job).ok());
+  }
+  auto ids = [&](v1::JobStatus status, int page_size) {
+    std::vector<std::string> out;
+    std::string token;
+    do {
+      auto page = (*store)->ListJobs(page_size, token, status);
+      EXPECT_TRUE(page.ok()) << page.status();
+      if (!page.ok()) break;
+      for (const auto& j : page->jobs) out.push_back(j.id());
+      token = page->next_page_token;
+    } while (!token.empty());
+    return out;
+  };
+  using V = std::vector<std::string>;
+  EXPECT_EQ(ids(v1::JOB_STATUS_UNSPECIFIED, 100), (V{"j0", "j1", "j2", "j3", "j4"}));
+  EXPECT_EQ(ids(v1::JOB_STATUS_CONVERGED, 100), (V{"j0", "j2", "j4"}));
+  EXPECT_EQ(ids(v1::JOB_STATUS_CONVERGED, 1), (V{"j0", "j2", "j4"}));  // paged
+  EXPECT_EQ(ids(v1::JOB_STATUS_FAILED, 2), (V{"j1"}));
+  EXPECT_EQ(ids(v1::JOB_STATUS_CANCELLED, 2), V{});
+}
+
 TEST_F(StoreTest, RefusesNewerSchema) {
   { ASSERT_TRUE(EvaluationStore::Open(path_).ok()); }
   sqlite3* db;
