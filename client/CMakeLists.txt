@@ -5,7 +5,7 @@ add_library(rotortrim_client STATIC commands.cc format.cc local_server.cc trimd_
   sweep.cc sweep_plan.cc sweep_report.cc sweep_state.cc)
 target_include_directories(rotortrim_client PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rotortrim_client PUBLIC rotortrim_casefile rotortrim_convert rotortrim_proto
-  rotortrim_access_token
+  rotortrim_access_token rotortrim_tls
   gRPC::grpc++ nlohmann_json::nlohmann_json absl::str_format)
 
 add_executable(trimctl main.cc)

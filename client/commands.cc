@@ -284,7 +284,7 @@ int CmdSolve(const SolveOptions& o) {
     std::cerr << "trimd on " << *address << " with " << o.workers << " local workers x " << o.ranks
               << " MPI ranks, store " << o.store << "\n";
   }
-  auto stub = Connect(*address);
+  auto stub = Connect(*address, /*private_trimd=*/true);
   grpc::ClientContext ctx;
   SetDeadline(ctx);
   v1::SubmitTrimResponse resp;

@@ -10,6 +10,7 @@
 #include "client/trimd_client.h"
 #include "proto/access_token.h"
 #include "proto/build_info.h"
+#include "proto/tls.h"
 
 int main(int argc, char** argv) {
   using namespace rotortrim::client;
@@ -25,6 +26,10 @@ int main(int argc, char** argv) {
   if (const char* env = std::getenv("ROTORTRIM_TOKEN_FILE"); env && *env) token_file = env;
   app.add_option("--token-file", token_file,
                  "access token of a trimd started with --token-file (env ROTORTRIM_TOKEN_FILE)");
+  std::string tls_ca;
+  if (const char* env = std::getenv("ROTORTRIM_TLS_CA"); env && *env) tls_ca = env;
+  app.add_option("--tls-ca", tls_ca,
+                 "connect with TLS, trusting these PEM CA certificates (env ROTORTRIM_TLS_CA)");
 
   std::string case_path, job_id, format = "table", status, model;
   bool watch = false;
@@ -159,14 +164,26 @@ int main(int argc, char** argv) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : kBadInput;
   }
+  std::string token;
   if (!token_file.empty()) {
-    absl::StatusOr<std::string> token = rotortrim::ReadTokenFile(token_file);
-    if (!token.ok()) {
-      std::cerr << "trimctl: --token-file: " << token.status().message() << "\n";
+    absl::StatusOr<std::string> t = rotortrim::ReadTokenFile(token_file);
+    if (!t.ok()) {
+      std::cerr << "trimctl: --token-file: " << t.status().message() << "\n";
       return kBadInput;
     }
-    SetAccessToken(*token);
+    token = *t;
   }
+  std::shared_ptr<grpc::ChannelCredentials> credentials;
+  if (!tls_ca.empty()) {
+    absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> c =
+        rotortrim::ClientCredentials(tls_ca);
+    if (!c.ok()) {
+      std::cerr << "trimctl: --tls-ca: " << c.status().message() << "\n";
+      return kBadInput;
+    }
+    credentials = *c;
+  }
+  SetChannelSecurity(token, credentials);
   if (*submit) return CmdSubmit(g, case_path, watch, no_reuse);
   if (*invalidate) return CmdInvalidate(g, job_id, model, build_id);
   if (*watch_cmd) return CmdWatch(g, job_id);

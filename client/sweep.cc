@@ -507,7 +507,7 @@ int CmdSweep(const GlobalOptions& g, const SweepCommand& command) {
       run.Say("trimd on " + *address + " with " + std::to_string(o.workers) +
               " local workers, store " + o.store);
     }
-    auto stub = Connect(run.server);
+    auto stub = Connect(run.server, /*private_trimd=*/o.local);
     run.stub = stub.get();
     std::atomic<size_t> next_chain{0};
     auto chain_worker = [&] {

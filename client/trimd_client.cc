@@ -17,9 +17,14 @@ namespace rotortrim::client {
 
 namespace {
 
-std::string& AccessToken() {
-  static std::string token;
-  return token;
+struct ChannelSecurity {
+  std::string token;
+  std::shared_ptr<grpc::ChannelCredentials> credentials;
+};
+
+ChannelSecurity& Security() {
+  static ChannelSecurity security;
+  return security;
 }
 
 // Adds the authorization metadata to every call of a channel.
@@ -52,19 +57,25 @@ class TokenInterceptorFactory final : public grpc::experimental::ClientIntercept
 
 }  // namespace
 
-void SetAccessToken(const std::string& token) { AccessToken() = token; }
+void SetChannelSecurity(const std::string& token,
+                        std::shared_ptr<grpc::ChannelCredentials> credentials) {
+  Security() = {token, std::move(credentials)};
+}
 
-std::unique_ptr<v1::TrimCoordinator::Stub> Connect(const std::string& server) {
+std::unique_ptr<v1::TrimCoordinator::Stub> Connect(const std::string& server, bool private_trimd) {
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(256 << 20);
-  if (AccessToken().empty()) {
-    return v1::TrimCoordinator::NewStub(
-        grpc::CreateCustomChannel(server, grpc::InsecureChannelCredentials(), args));
+  const ChannelSecurity& security = Security();
+  std::shared_ptr<grpc::ChannelCredentials> credentials = private_trimd || !security.credentials
+                                                              ? grpc::InsecureChannelCredentials()
+                                                              : security.credentials;
+  if (private_trimd || security.token.empty()) {
+    return v1::TrimCoordinator::NewStub(grpc::CreateCustomChannel(server, credentials, args));
   }
   std::vector<std::unique_ptr<grpc::experimental::ClientInterceptorFactoryInterface>> factories;
-  factories.push_back(std::make_unique<TokenInterceptorFactory>(BearerValue(AccessToken())));
+  factories.push_back(std::make_unique<TokenInterceptorFactory>(BearerValue(security.token)));
   return v1::TrimCoordinator::NewStub(grpc::experimental::CreateCustomChannelWithInterceptors(
-      server, grpc::InsecureChannelCredentials(), args, std::move(factories)));
+      server, credentials, args, std::move(factories)));
 }
 
 void SetDeadline(grpc::ClientContext& ctx, int seconds) {
@@ -75,7 +86,17 @@ int RpcError(const std::string& server, const grpc::Status& s) {
   switch (s.error_code()) {
     case grpc::StatusCode::UNAVAILABLE:
     case grpc::StatusCode::DEADLINE_EXCEEDED:
-      std::cerr << "trimctl: cannot reach trimd at " << server << ": " << s.error_message() << "\n";
+      std::cerr << "trimctl: cannot reach trimd at " << server << ": " << s.error_message();
+      // The symptoms of a plain-text client of a TLS trimd, and the reverse.
+      if (!Security().credentials && s.error_message().find("Socket closed") != std::string::npos) {
+        std::cerr << " (if trimd serves TLS, give --tls-ca or ROTORTRIM_TLS_CA)";
+      } else if (Security().credentials &&
+                 (s.error_message().find("andshake") != std::string::npos ||
+                  s.error_message().find("SSL") != std::string::npos)) {
+        std::cerr << " (TLS failed: does trimd serve TLS, with a certificate that --tls-ca "
+                     "trusts and that names this host?)";
+      }
+      std::cerr << "\n";
       return kUnreachable;
     case grpc::StatusCode::UNAUTHENTICATED:
       std::cerr << "trimctl: " << server << ": " << s.error_message() << "\n";

@@ -13,13 +13,17 @@
 
 namespace rotortrim::client {
 
-// The access token every later channel sends (proto/access_token.h); set
-// once by trimctl's main from --token-file / ROTORTRIM_TOKEN_FILE. Empty:
-// none (a trimd without --token-file, or the private trimd of --local,
-// ignores it either way).
-void SetAccessToken(const std::string& token);
+// How later channels to a given trimd are secured: the access token they
+// send (proto/access_token.h; empty: none) and their credentials (TLS,
+// proto/tls.h; null: plain text). Set once by trimctl's main from
+// --token-file / ROTORTRIM_TOKEN_FILE and --tls-ca / ROTORTRIM_TLS_CA.
+void SetChannelSecurity(const std::string& token,
+                        std::shared_ptr<grpc::ChannelCredentials> credentials);
 
-std::unique_ptr<v1::TrimCoordinator::Stub> Connect(const std::string& server);
+// A channel to `server` with those settings; `private_trimd` (the trimd that
+// --local starts, which has neither) connects in plain text without a token.
+std::unique_ptr<v1::TrimCoordinator::Stub> Connect(const std::string& server,
+                                                   bool private_trimd = false);
 
 // Deadline of a unary RPC.
 void SetDeadline(grpc::ClientContext& ctx, int seconds = 30);

@@ -38,4 +38,9 @@ add_library(rotortrim_access_token STATIC access_token.cc)
 target_include_directories(rotortrim_access_token PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rotortrim_access_token PUBLIC absl::statusor absl::strings absl::str_format)
 
+# TLS credentials of trimd and of the channels to it (proto/tls.h).
+add_library(rotortrim_tls STATIC tls.cc)
+target_include_directories(rotortrim_tls PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rotortrim_tls PUBLIC rotortrim_access_token gRPC::grpc++ absl::statusor)
+
 add_subdirectory(convert)

@@ -10,17 +10,22 @@
 
 namespace rotortrim {
 
-absl::StatusOr<std::string> ReadTokenFile(const std::string& path) {
+absl::Status CheckOwnerOnly(const std::string& path, const std::string& what) {
   struct stat st {};
   if (stat(path.c_str(), &st) != 0) {
-    return absl::NotFoundError(absl::StrCat("token file ", path, ": no such file"));
+    return absl::NotFoundError(absl::StrCat(what, " ", path, ": no such file"));
   }
   if ((st.st_mode & 077) != 0) {
     return absl::PermissionDeniedError(
-        absl::StrFormat("token file %s: mode %04o lets group or others read or change it "
+        absl::StrFormat("%s %s: mode %04o lets group or others read or change it "
                         "(chmod 600 %s)",
-                        path, st.st_mode & 07777, path));
+                        what, path, st.st_mode & 07777, path));
   }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::string> ReadTokenFile(const std::string& path) {
+  if (absl::Status s = CheckOwnerOnly(path, "token file"); !s.ok()) return s;
   std::ifstream in(path);
   if (!in) return absl::PermissionDeniedError(absl::StrCat("token file ", path, ": cannot read"));
   std::string line;

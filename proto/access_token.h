@@ -1,8 +1,8 @@
 // The access token that trimd can require of every client and worker (trimd
 // --token-file): a shared secret in a file only its owner may read, sent as
 // gRPC metadata "authorization: Bearer TOKEN" (docs/deployment.md, "Access
-// token"). Plain text over the network: it keeps other users of a cluster
-// out, it does not encrypt.
+// token"). It keeps other users of a cluster out; it is private on the wire
+// only when the channel is TLS (proto/tls.h).
 #pragma once
 
 #include <string>
@@ -19,6 +19,10 @@ inline std::string BearerValue(const std::string& token) { return "Bearer " + to
 // Errors name the file: missing or unreadable, readable or writable by group
 // or others (chmod 600), empty, or shorter than 16 characters.
 absl::StatusOr<std::string> ReadTokenFile(const std::string& path);
+
+// OK if `path` exists and only its owner may read or change it; otherwise
+// an error naming it as `what` ("token file", "TLS key file").
+absl::Status CheckOwnerOnly(const std::string& path, const std::string& what);
 
 // `a == b` in time that does not depend on where they differ.
 bool TokensEqual(const std::string& a, const std::string& b);

@@ -31,7 +31,13 @@ absl::Status LocalWorkers::Start(const LocalWorkerOptions& o) {
   }
   // Environment for the children: allow root (CI, containers) explicitly.
   std::vector<std::string> env_store;
-  for (char** e = environ; *e; ++e) env_store.emplace_back(*e);
+  for (char** e = environ; *e; ++e) {
+    const std::string var = *e;
+    if (var.rfind("ROTORTRIM_TOKEN_FILE=", 0) == 0 || var.rfind("ROTORTRIM_TLS_CA=", 0) == 0) {
+      continue;
+    }
+    env_store.push_back(var);
+  }
   env_store.emplace_back("OMPI_ALLOW_RUN_AS_ROOT=1");
   env_store.emplace_back("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1");
   std::vector<char*> envp;
@@ -61,6 +67,10 @@ absl::Status LocalWorkers::Start(const LocalWorkerOptions& o) {
     if (!o.token_file.empty()) {
       args.push_back("--token-file");
       args.push_back(o.token_file);
+    }
+    if (!o.tls_ca.empty()) {
+      args.push_back("--tls-ca");
+      args.push_back(o.tls_ca);
     }
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());

@@ -1,6 +1,9 @@
 // Starts and stops `mpirun ... trim-worker` jobs on this machine for
 // `trimd --local-workers K`. Each job is its own process group, stopped
 // on shutdown by closing their streams (SIGTERM, SIGKILL as fallbacks).
+// Their token and TLS settings are trimd's, given as flags: the
+// ROTORTRIM_TOKEN_FILE and ROTORTRIM_TLS_CA of trimd's environment are not
+// passed on.
 #pragma once
 
 #include <sys/types.h>
@@ -21,6 +24,7 @@ struct LocalWorkerOptions {
   // `--external NAME=COMMAND` of each worker (docs/external_solvers.md).
   std::vector<std::string> external;
   std::string token_file;  // trimd's --token-file, passed on (empty: none)
+  std::string tls_ca;      // --tls-ca of the workers when trimd serves TLS (empty: none)
 };
 
 class LocalWorkers {

@@ -7,11 +7,13 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <thread>
 
 #include "proto/access_token.h"
 #include "proto/build_info.h"
+#include "proto/tls.h"
 #include "server/local_workers.h"
 #include "server/rpc/job_manager.h"
 #include "server/rpc/trim_service.h"
@@ -40,6 +42,10 @@ int main(int argc, char** argv) {
       ->expected(1)
       ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  std::string tls_cert, tls_key;
+  app.add_option("--tls-cert", tls_cert,
+                 "serve TLS with this PEM certificate (with --tls-key; docs/deployment.md)");
+  app.add_option("--tls-key", tls_key, "PEM private key of --tls-cert (mode 600)");
   std::string token_file;
   app.add_option("--token-file", token_file,
                  "require the access token in FILE (mode 600) of every client and worker "
@@ -53,6 +59,12 @@ int main(int argc, char** argv) {
       return 2;
     }
     token = *t;
+  }
+  absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials =
+      rotortrim::ServerCredentials(tls_cert, tls_key);
+  if (!credentials.ok()) {
+    std::cerr << "trimd: " << credentials.status().message() << "\n";
+    return 2;
   }
 
   // Signals are taken synchronously by the main thread; block them first so
@@ -84,7 +96,7 @@ int main(int argc, char** argv) {
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort(listen, grpc::InsecureServerCredentials(), &port);
+  builder.AddListeningPort(listen, *credentials, &port);
   builder.RegisterService(&service);
   builder.SetMaxReceiveMessageSize(64 << 20);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
@@ -110,6 +122,10 @@ int main(int argc, char** argv) {
     o.mpirun = mpirun;
     o.external = worker_external;
     o.token_file = token_file;
+    if (!tls_cert.empty()) {
+      const char* ca = std::getenv("ROTORTRIM_TLS_CA");
+      o.tls_ca = ca && *ca ? ca : tls_cert;  // trimd's own certificate when self-signed
+    }
     if (auto s = workers.Start(o); !s.ok()) {
       std::cerr << "trimd: " << s.message() << "\n";
       server->Shutdown();
@@ -123,7 +139,7 @@ int main(int argc, char** argv) {
             << worker_ranks << " ranks"
             << (token.empty() ? std::string(", no access token")
                               : ", access token of " + token_file)
-            << "\n";
+            << (tls_cert.empty() ? std::string(", plain text") : ", TLS") << "\n";
   std::thread ready;
   if (local_workers > 0) {
     // Second readiness line, for tools that want every local worker connected.

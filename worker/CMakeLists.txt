@@ -10,7 +10,7 @@ target_link_libraries(rotortrim_evaluate PUBLIC rotortrim_convert rotortrim_aero
 add_library(rotortrim_worker STATIC external_solver.cc coordinator_session.cc mpi_channel.cc)
 target_include_directories(rotortrim_worker PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rotortrim_worker PUBLIC rotortrim_evaluate rotortrim_convert rotortrim_aero
-  rotortrim_access_token
+  rotortrim_access_token rotortrim_tls
   rotortrim_proto gRPC::grpc++ MPI::MPI_CXX Threads::Threads)
 
 add_executable(trim-worker main.cc)

@@ -31,8 +31,9 @@ grpc::Status CoordinatorSession::Serve(RunFn run) {
   args.SetInt(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 5'000);
   args.SetInt(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
   args.SetMaxReceiveMessageSize(64 << 20);
-  stub_ = v1::TrimCoordinator::NewStub(
-      grpc::CreateCustomChannel(options_.coordinator, grpc::InsecureChannelCredentials(), args));
+  stub_ = v1::TrimCoordinator::NewStub(grpc::CreateCustomChannel(
+      options_.coordinator,
+      options_.credentials ? options_.credentials : grpc::InsecureChannelCredentials(), args));
   heartbeat_ = std::thread([this] {
     std::unique_lock lock(mu_);
     while (!stopping_) {

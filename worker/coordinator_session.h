@@ -38,7 +38,9 @@ struct SessionOptions {
   std::map<std::string, int> model_revisions;  // of the built-in models
   int ranks = 1;
   std::string build_id;
-  std::string token;                // access token (proto/access_token.h); empty: none
+  std::string token;  // access token (proto/access_token.h); empty: none
+  // TLS (proto/tls.h); null: plain text.
+  std::shared_ptr<grpc::ChannelCredentials> credentials;
   bool exit_on_disconnect = false;  // end the session when the stream drops
   // Whether `run` may be called from the session's second thread (the MPI
   // thread level allows MPI calls from it, or the job has one rank). If

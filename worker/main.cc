@@ -19,6 +19,7 @@
 #include "proto/access_token.h"
 #include "proto/build_info.h"
 #include "proto/convert/case_convert.h"
+#include "proto/tls.h"
 #include "worker/aero/model_revision.h"
 #include "worker/coordinator_session.h"
 #include "worker/evaluate.h"
@@ -86,6 +87,10 @@ int main(int argc, char** argv) {
   if (const char* env = std::getenv("ROTORTRIM_TOKEN_FILE"); env && *env) token_file = env;
   app.add_option("--token-file", token_file,
                  "access token of a trimd started with --token-file (env ROTORTRIM_TOKEN_FILE)");
+  std::string tls_ca;
+  if (const char* env = std::getenv("ROTORTRIM_TLS_CA"); env && *env) tls_ca = env;
+  app.add_option("--tls-ca", tls_ca,
+                 "connect with TLS, trusting these PEM CA certificates (env ROTORTRIM_TLS_CA)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -123,6 +128,15 @@ int main(int argc, char** argv) {
     }
     token = *t;
   }
+  absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials =
+      rotortrim::ClientCredentials(tls_ca);
+  if (!credentials.ok()) {
+    if (mpi.rank() == 0) {
+      std::cerr << "trim-worker: --tls-ca: " << credentials.status().message() << "\n";
+    }
+    MPI_Finalize();
+    return 2;
+  }
   if (name.empty()) {
     char host[256] = {};
     gethostname(host, sizeof host - 1);
@@ -144,6 +158,7 @@ int main(int argc, char** argv) {
     o.ranks = mpi.size();
     o.build_id = rotortrim::BuildId();
     o.token = token;
+    if (!tls_ca.empty()) o.credentials = *credentials;
     o.exit_on_disconnect = exit_on_disconnect;
     o.run_on_any_thread = mpi.size() == 1 || provided >= MPI_THREAD_SERIALIZED;
     rotortrim::worker::CoordinatorSession session(o);

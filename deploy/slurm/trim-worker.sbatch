@@ -10,7 +10,8 @@
 # file holding it (what deploy/slurm/trimd.sbatch writes); ROTORTRIM_BIN the
 # directory of trim-worker (default: build/bin under the submit directory);
 # ROTORTRIM_SRUN_MPI srun's --mpi plugin (default pmix); ROTORTRIM_TOKEN_FILE
-# the access token file of a trimd that requires one (read by trim-worker).
+# the access token file of a trimd that requires one, ROTORTRIM_TLS_CA the CA
+# certificates of a trimd serving TLS (both read by trim-worker).
 #
 # External flow solvers (docs/external_solvers.md): ROTORTRIM_EXTERNAL holds
 # NAME=COMMAND, one per line. The worker then runs as one process in the

@@ -12,7 +12,9 @@
 # jobs where they were. ROTORTRIM_ADVERTISE_HOST: the host name written to
 # trimd.address (default: hostname -f); ROTORTRIM_PORT: a fixed port;
 # ROTORTRIM_TOKEN_FILE: require the access token in that file (mode 600) of
-# every client and worker (the same variable gives it to them).
+# every client and worker (the same variable gives it to them);
+# ROTORTRIM_TLS_CERT and ROTORTRIM_TLS_KEY: serve TLS with them (clients and
+# workers then need ROTORTRIM_TLS_CA).
 #SBATCH --job-name=trimd
 #SBATCH --ntasks=1
 #SBATCH --cpus-per-task=2
@@ -30,9 +32,11 @@ if ! flock -n "$DIR/trimd.sqlite.lock" true; then
   exit 2
 fi
 rm -f "$DIR/trimd.address"
-TOKEN=()
-[ -n "${ROTORTRIM_TOKEN_FILE:-}" ] && TOKEN=(--token-file "$ROTORTRIM_TOKEN_FILE")
-"$BIN/trimd" --listen "0.0.0.0:${ROTORTRIM_PORT:-0}" --store "$DIR/trimd.sqlite" "${TOKEN[@]}" |
+SECURITY=()
+[ -n "${ROTORTRIM_TOKEN_FILE:-}" ] && SECURITY+=(--token-file "$ROTORTRIM_TOKEN_FILE")
+[ -n "${ROTORTRIM_TLS_CERT:-}" ] && SECURITY+=(--tls-cert "$ROTORTRIM_TLS_CERT")
+[ -n "${ROTORTRIM_TLS_KEY:-}" ] && SECURITY+=(--tls-key "$ROTORTRIM_TLS_KEY")
+"$BIN/trimd" --listen "0.0.0.0:${ROTORTRIM_PORT:-0}" --store "$DIR/trimd.sqlite" "${SECURITY[@]}" |
   while IFS= read -r line; do
     echo "$line"
     case "$line" in

@@ -241,6 +241,38 @@ TEST_F(ServiceTest, AnAccessTokenKeepsOutClientsAndWorkersWithoutIt) {
   EXPECT_EQ(StopTrimd(), 0);
 }
 
+// trimd --tls-cert/--tls-key: a plain-text client is told to give --tls-ca;
+// with trimd's (self-signed) certificate as its CA it trims, computed by the
+// local worker to which trimd gave the same CA.
+TEST_F(ServiceTest, ATlsTrimdServesClientsAndWorkersThatTrustItsCertificate) {
+  const std::string cert = dir_ + "/cert.pem", key = dir_ + "/key.pem";
+  RunResult made = RunCommand(
+      {"/usr/bin/openssl", "req", "-x509", "-newkey", "ec", "-pkeyopt",
+       "ec_paramgen_curve:prime256v1", "-nodes", "-keyout", key, "-out", cert, "-days", "1",
+       "-subj", "/CN=localhost", "-addext", "subjectAltName=DNS:localhost,IP:127.0.0.1"},
+      true);
+  ASSERT_EQ(made.exit_code, 0) << made.output;
+  ASSERT_EQ(chmod(key.c_str(), 0600), 0);
+  const std::string addr = StartTrimd(1, 1, {"--tls-cert", cert, "--tls-key", key});
+
+  RunResult plain = RunCommand({kTrimctl, "--server", addr, "jobs"}, true);
+  EXPECT_EQ(plain.exit_code, 3) << plain.output;
+  EXPECT_NE(plain.output.find("(if trimd serves TLS, give --tls-ca or ROTORTRIM_TLS_CA)"),
+            std::string::npos)
+      << plain.output;
+  RunResult submit = RunCommand(
+      {kTrimctl, "--server", addr, "--tls-ca", cert, "submit", case_path_, "--watch"}, true);
+  EXPECT_EQ(submit.exit_code, 0) << submit.output;
+  EXPECT_NE(submit.output.find("converged"), std::string::npos) << submit.output;
+  RunResult workers = RunCommand({"/usr/bin/env", "ROTORTRIM_TLS_CA=" + cert, kTrimctl, "--server",
+                                  addr, "workers", "--format", "json"});
+  ASSERT_EQ(workers.exit_code, 0) << workers.output;
+  const auto w = nlohmann::json::parse(workers.output);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_GE(w[0]["evaluations_done"].get<int>(), 4);
+  EXPECT_EQ(StopTrimd(), 0);
+}
+
 // The forward case trimmed by the actuator model, then by a coarse unsteady
 // free-wake layer with a Broyden-updated Jacobian, through trimd and two
 // mpirun workers of two ranks each.
