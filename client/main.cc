@@ -8,9 +8,8 @@
 #include "client/commands.h"
 #include "client/local_server.h"
 #include "client/trimd_client.h"
-#include "proto/access_token.h"
 #include "proto/build_info.h"
-#include "proto/tls.h"
+#include "proto/channel_security.h"
 
 int main(int argc, char** argv) {
   using namespace rotortrim::client;
@@ -22,14 +21,8 @@ int main(int argc, char** argv) {
   GlobalOptions g;
   if (const char* env = std::getenv("TRIMCTL_SERVER"); env && *env) g.server = env;
   app.add_option("--server", g.server, "trimd address (env TRIMCTL_SERVER)")->capture_default_str();
-  std::string token_file;
-  if (const char* env = std::getenv("ROTORTRIM_TOKEN_FILE"); env && *env) token_file = env;
-  app.add_option("--token-file", token_file,
-                 "access token of a trimd started with --token-file (env ROTORTRIM_TOKEN_FILE)");
-  std::string tls_ca;
-  if (const char* env = std::getenv("ROTORTRIM_TLS_CA"); env && *env) tls_ca = env;
-  app.add_option("--tls-ca", tls_ca,
-                 "connect with TLS, trusting these PEM CA certificates (env ROTORTRIM_TLS_CA)");
+  rotortrim::ChannelSecurityFlags security_flags;
+  rotortrim::AddChannelSecurityFlags(app, &security_flags);
 
   std::string case_path, job_id, format = "table", status, model;
   bool watch = false;
@@ -164,26 +157,13 @@ int main(int argc, char** argv) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : kBadInput;
   }
-  std::string token;
-  if (!token_file.empty()) {
-    absl::StatusOr<std::string> t = rotortrim::ReadTokenFile(token_file);
-    if (!t.ok()) {
-      std::cerr << "trimctl: --token-file: " << t.status().message() << "\n";
-      return kBadInput;
-    }
-    token = *t;
+  absl::StatusOr<rotortrim::ChannelSecurity> security =
+      rotortrim::LoadChannelSecurity(security_flags);
+  if (!security.ok()) {
+    std::cerr << "trimctl: " << security.status().message() << "\n";
+    return kBadInput;
   }
-  std::shared_ptr<grpc::ChannelCredentials> credentials;
-  if (!tls_ca.empty()) {
-    absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> c =
-        rotortrim::ClientCredentials(tls_ca);
-    if (!c.ok()) {
-      std::cerr << "trimctl: --tls-ca: " << c.status().message() << "\n";
-      return kBadInput;
-    }
-    credentials = *c;
-  }
-  SetChannelSecurity(token, credentials);
+  SetChannelSecurity(security->token, security->credentials);
   if (*submit) return CmdSubmit(g, case_path, watch, no_reuse);
   if (*invalidate) return CmdInvalidate(g, job_id, model, build_id);
   if (*watch_cmd) return CmdWatch(g, job_id);

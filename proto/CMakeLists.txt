@@ -39,8 +39,10 @@ target_include_directories(rotortrim_access_token PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rotortrim_access_token PUBLIC absl::statusor absl::strings absl::str_format)
 
 # TLS credentials of trimd and of the channels to it (proto/tls.h).
-add_library(rotortrim_tls STATIC tls.cc)
+# Also the client side's flags for both (proto/channel_security.h).
+add_library(rotortrim_tls STATIC tls.cc channel_security.cc)
 target_include_directories(rotortrim_tls PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(rotortrim_tls PUBLIC rotortrim_access_token gRPC::grpc++ absl::statusor)
+target_link_libraries(rotortrim_tls PUBLIC rotortrim_access_token gRPC::grpc++ absl::statusor
+  CLI11::CLI11)
 
 add_subdirectory(convert)

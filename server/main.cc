@@ -51,6 +51,17 @@ int main(int argc, char** argv) {
                  "require the access token in FILE (mode 600) of every client and worker "
                  "(docs/deployment.md)");
   CLI11_PARSE(app, argc, argv);
+
+  // Signals are taken synchronously by the main thread; block them before
+  // anything can start a thread (the first gRPC call starts gRPC's), so that
+  // every thread inherits the mask.
+  sigset_t sigs;
+  sigemptyset(&sigs);
+  sigaddset(&sigs, SIGINT);
+  sigaddset(&sigs, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &sigs, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+
   std::string token;
   if (!token_file.empty()) {
     absl::StatusOr<std::string> t = rotortrim::ReadTokenFile(token_file);
@@ -66,15 +77,6 @@ int main(int argc, char** argv) {
     std::cerr << "trimd: " << credentials.status().message() << "\n";
     return 2;
   }
-
-  // Signals are taken synchronously by the main thread; block them first so
-  // every thread started below inherits the mask.
-  sigset_t sigs;
-  sigemptyset(&sigs);
-  sigaddset(&sigs, SIGINT);
-  sigaddset(&sigs, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &sigs, nullptr);
-  signal(SIGPIPE, SIG_IGN);
 
   auto store = rotortrim::store::EvaluationStore::Open(store_path);
   if (!store.ok()) {

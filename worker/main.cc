@@ -16,10 +16,9 @@
 #include <string>
 #include <thread>
 
-#include "proto/access_token.h"
 #include "proto/build_info.h"
+#include "proto/channel_security.h"
 #include "proto/convert/case_convert.h"
-#include "proto/tls.h"
 #include "worker/aero/model_revision.h"
 #include "worker/coordinator_session.h"
 #include "worker/evaluate.h"
@@ -83,14 +82,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--keep-external-dirs", external.keep_directories,
                "keep each external evaluation's directory after a success too");
-  std::string token_file;
-  if (const char* env = std::getenv("ROTORTRIM_TOKEN_FILE"); env && *env) token_file = env;
-  app.add_option("--token-file", token_file,
-                 "access token of a trimd started with --token-file (env ROTORTRIM_TOKEN_FILE)");
-  std::string tls_ca;
-  if (const char* env = std::getenv("ROTORTRIM_TLS_CA"); env && *env) tls_ca = env;
-  app.add_option("--tls-ca", tls_ca,
-                 "connect with TLS, trusting these PEM CA certificates (env ROTORTRIM_TLS_CA)");
+  rotortrim::ChannelSecurityFlags security_flags;
+  rotortrim::AddChannelSecurityFlags(app, &security_flags);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -117,23 +110,10 @@ int main(int argc, char** argv) {
     }
     external.solvers.push_back(*solver);
   }
-  std::string token;
-  if (!token_file.empty()) {
-    absl::StatusOr<std::string> t = rotortrim::ReadTokenFile(token_file);
-    if (!t.ok()) {
-      if (mpi.rank() == 0)
-        std::cerr << "trim-worker: --token-file: " << t.status().message() << "\n";
-      MPI_Finalize();
-      return 2;
-    }
-    token = *t;
-  }
-  absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials =
-      rotortrim::ClientCredentials(tls_ca);
-  if (!credentials.ok()) {
-    if (mpi.rank() == 0) {
-      std::cerr << "trim-worker: --tls-ca: " << credentials.status().message() << "\n";
-    }
+  absl::StatusOr<rotortrim::ChannelSecurity> security =
+      rotortrim::LoadChannelSecurity(security_flags);
+  if (!security.ok()) {
+    if (mpi.rank() == 0) std::cerr << "trim-worker: " << security.status().message() << "\n";
     MPI_Finalize();
     return 2;
   }
@@ -157,8 +137,8 @@ int main(int argc, char** argv) {
     }
     o.ranks = mpi.size();
     o.build_id = rotortrim::BuildId();
-    o.token = token;
-    if (!tls_ca.empty()) o.credentials = *credentials;
+    o.token = security->token;
+    o.credentials = security->credentials;
     o.exit_on_disconnect = exit_on_disconnect;
     o.run_on_any_thread = mpi.size() == 1 || provided >= MPI_THREAD_SERIALIZED;
     rotortrim::worker::CoordinatorSession session(o);

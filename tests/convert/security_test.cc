@@ -1,6 +1,7 @@
-// ReadTokenFile and TokensEqual (proto/access_token.h).
-#include "proto/access_token.h"
-
+// The files behind the channels' security: ReadTokenFile and TokensEqual
+// (proto/access_token.h), ClientCredentials and ServerCredentials
+// (proto/tls.h; what they refuse: the TLS handshake itself is exercised by
+// ServiceTest.ATlsTrimdServesClientsAndWorkersThatTrustItsCertificate).
 #include <gtest/gtest.h>
 #include <stdlib.h>
 #include <sys/stat.h>
@@ -8,13 +9,16 @@
 #include <filesystem>
 #include <fstream>
 
+#include "proto/access_token.h"
+#include "proto/tls.h"
+
 namespace rotortrim {
 namespace {
 
-class AccessTokenTest : public ::testing::Test {
+class SecurityFilesTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    char tmpl[] = "/tmp/rotortrim-token-XXXXXX";
+    char tmpl[] = "/tmp/rotortrim-security-XXXXXX";
     ASSERT_NE(mkdtemp(tmpl), nullptr);
     dir_ = tmpl;
   }
@@ -28,7 +32,7 @@ class AccessTokenTest : public ::testing::Test {
   std::string dir_;
 };
 
-TEST_F(AccessTokenTest, ReadsTheFirstLineWithoutSurroundingSpace) {
+TEST_F(SecurityFilesTest, ReadsTheFirstLineWithoutSurroundingSpace) {
   const std::string path = Write("t", "  0123456789abcdefXYZ \nsecond line\n", 0600);
   absl::StatusOr<std::string> t = ReadTokenFile(path);
   ASSERT_TRUE(t.ok()) << t.status();
@@ -36,7 +40,7 @@ TEST_F(AccessTokenTest, ReadsTheFirstLineWithoutSurroundingSpace) {
   EXPECT_TRUE(ReadTokenFile(Write("r", "0123456789abcdef", 0400)).ok());
 }
 
-TEST_F(AccessTokenTest, RefusesFilesOthersCanReadAndEmptyOrShortTokens) {
+TEST_F(SecurityFilesTest, RefusesFilesOthersCanReadAndEmptyOrShortTokens) {
   const std::string open = Write("open", "0123456789abcdef\n", 0644);
   EXPECT_EQ(ReadTokenFile(open).status().message(),
             "token file " + open +
@@ -59,6 +63,31 @@ TEST(TokensEqualTest, EqualOnlyWhenEveryCharacterAndTheLengthAgree) {
   EXPECT_FALSE(TokensEqual("Bearer ab", "Bearer abc"));
   EXPECT_FALSE(TokensEqual("", "x"));
   EXPECT_TRUE(TokensEqual("", ""));
+}
+
+TEST_F(SecurityFilesTest, WithoutFilesChannelsArePlainText) {
+  EXPECT_TRUE(ClientCredentials("").ok());
+  EXPECT_TRUE(ServerCredentials("", "").ok());
+}
+
+TEST_F(SecurityFilesTest, RefusesHalfASettingAnOpenKeyAndFilesThatAreNotPem) {
+  const std::string pem = "-----BEGIN CERTIFICATE-----\nMIIB\n-----END CERTIFICATE-----\n";
+  const std::string cert = Write("cert.pem", pem, 0644);
+  const std::string key = Write("key.pem", pem, 0600);
+  EXPECT_EQ(ServerCredentials(cert, "").status().message(),
+            "--tls-cert and --tls-key: give both or neither");
+  EXPECT_EQ(ServerCredentials("", key).status().message(),
+            "--tls-cert and --tls-key: give both or neither");
+  const std::string open_key = Write("open.pem", pem, 0640);
+  EXPECT_EQ(ServerCredentials(cert, open_key).status().message(),
+            "TLS key file " + open_key +
+                ": mode 0640 lets group or others read or change it (chmod 600 " + open_key + ")");
+  const std::string text = Write("text.pem", "not a certificate\n", 0600);
+  EXPECT_EQ(ServerCredentials(text, key).status().message(),
+            "TLS certificate file " + text + ": not a PEM file");
+  EXPECT_EQ(ClientCredentials(text).status().message(), "TLS CA file " + text + ": not a PEM file");
+  EXPECT_EQ(ClientCredentials(dir_ + "/missing").status().message(),
+            "TLS CA file " + dir_ + "/missing: cannot read");
 }
 
 }  // namespace
