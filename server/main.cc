@@ -107,6 +107,12 @@ int main(int argc, char** argv) {
     return 3;
   }
   const std::string host = listen.substr(0, listen.rfind(':'));
+  const bool loopback = host == "localhost" || host.rfind("127.", 0) == 0 || host == "[::1]";
+  if (!loopback && token.empty()) {
+    std::cerr << "trimd: warning: listening on " << listen
+              << " without an access token: anyone who can reach this port can submit and "
+                 "cancel jobs and connect workers (--token-file, docs/deployment.md)\n";
+  }
   const std::string bound = host + ":" + std::to_string(port);
   if (auto s = jobs.ResumeUnfinished(); !s.ok()) {
     std::cerr << "trimd: cannot resume jobs: " << s.message() << "\n";
