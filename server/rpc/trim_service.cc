@@ -68,6 +68,11 @@ grpc::Status TrimService::ListTrims(grpc::ServerContext* ctx, const v1::ListTrim
   for (v1::Job& j : page->jobs) {
     // Active jobs: the live state is fresher than the stored row.
     absl::StatusOr<v1::Job> live = jobs_->Get(j.id());
+    // A job that changed state since its row was read is not in that state.
+    if (live.ok() && req->status() != v1::JOB_STATUS_UNSPECIFIED &&
+        live->status() != req->status()) {
+      continue;
+    }
     v1::Job* out = resp->add_jobs();
     *out = live.ok() ? std::move(*live) : std::move(j);
     out->clear_history();
