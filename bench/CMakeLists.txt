@@ -9,7 +9,8 @@ target_compile_definitions(actuator_bench PRIVATE ROTORTRIM_SOURCE_DIR="${PROJEC
 # End-to-end service throughput and store query speed (a program printing figures).
 add_executable(service_bench service_bench.cc)
 target_include_directories(service_bench PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(service_bench PRIVATE rotortrim_store rotortrim_proto gRPC::grpc++
+target_link_libraries(service_bench PRIVATE rotortrim_store rotortrim_proto rotortrim_access_token
+  gRPC::grpc++
   SQLite::SQLite3)
 target_compile_definitions(service_bench PRIVATE TRIMD_PATH="$<TARGET_FILE:trimd>")
 add_dependencies(service_bench trimd trim-worker)

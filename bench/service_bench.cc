@@ -2,7 +2,9 @@
 // (no physics, ~no compute) through a real trimd with K local MPI workers,
 // then the store's query speed on a large table. Prints figures:
 //   service_bench [--workers 4] [--jobs 200] [--concurrent 16] [--rows 1000000]
-//                 [--rate R]
+//                 [--rate R] [--token 1]
+// --token 1 starts trimd with --token-file and sends the token on every RPC
+// (what the access check costs).
 // Without --rate the load is closed-loop: `concurrent` clients each submit
 // their next job when the previous one finished (throughput at saturation).
 // With --rate R the load is open-loop: job k is submitted at t0 + k * 23 / R
@@ -12,15 +14,18 @@
 #include <grpcpp/grpcpp.h>
 #include <sqlite3.h>
 #include <stdlib.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <thread>
 #include <vector>
 
+#include "proto/access_token.h"
 #include "rotortrim/v1/trim.grpc.pb.h"
 #include "server/store/evaluation_store.h"
 #include "tests/integration/process.h"
@@ -78,15 +83,29 @@ int main(int argc, char** argv) {
   const int concurrent = Arg(argc, argv, "--concurrent", 16);
   const int rows = Arg(argc, argv, "--rows", 1'000'000);
   const int rate = Arg(argc, argv, "--rate", 0);  // evaluations/s offered; 0: closed loop
+  const bool with_token = Arg(argc, argv, "--token", 0) != 0;  // trimd --token-file
   setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
   setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
   char tmpl[] = "/tmp/rotortrim-bench-XXXXXX";
   const std::string dir = mkdtemp(tmpl);
   const std::string store = dir + "/bench.sqlite";
 
+  const std::string token = "bench-token-0123456789abcdef", token_file = dir + "/token";
+  std::vector<std::string> trimd_args = {
+      TRIMD_PATH, "--listen",        "127.0.0.1:0",          "--store",
+      store,      "--local-workers", std::to_string(workers)};
+  if (with_token) {
+    std::ofstream(token_file) << token << "\n";
+    chmod(token_file.c_str(), 0600);
+    trimd_args.insert(trimd_args.end(), {"--token-file", token_file});
+  }
+  // Every RPC carries the token when trimd requires it (the access check's cost).
+  auto authorize = [&](grpc::ClientContext& ctx) {
+    if (with_token) ctx.AddMetadata(rotortrim::kAuthorizationKey, rotortrim::BearerValue(token));
+  };
+
   {
-    rotortrim::testing::Process trimd({TRIMD_PATH, "--listen", "127.0.0.1:0", "--store", store,
-                                       "--local-workers", std::to_string(workers)});
+    rotortrim::testing::Process trimd(trimd_args);
     const std::string addr = trimd.ReadUntil("trimd listening on ");
     trimd.ReadUntil("trimd workers ready");
     auto stub =
@@ -112,12 +131,14 @@ int main(int argc, char** argv) {
             }
           }
           grpc::ClientContext sctx;
+          authorize(sctx);
           v1::SubmitTrimResponse sresp;
           if (!stub->SubmitTrim(&sctx, Job(k), &sresp).ok()) {
             ++failed;
             continue;
           }
           grpc::ClientContext wctx;
+          authorize(wctx);
           v1::WatchTrimRequest w;
           w.set_job_id(sresp.job_id());
           w.set_summary_only(true);
