@@ -8,9 +8,10 @@
 //   build/bin/two_layer_bench cases/paper-5.21-two-layer.yaml --jacobian broyden
 //
 // Options: --jacobian fd|broyden|lower-layer (overrides every layer after the
-// first), --no-refresh, --verbose (residuals and steps of every iteration), --max-iterations K
-// (same layers), --threads N (default 2), --dpsi D --span-panels P --wake-revolutions W (override
-// the unsteady layers' settings).
+// first), --no-refresh, --fd-first (broyden's first Jacobian by forward
+// differences instead of the staircase to the lower layer's predicted step), --verbose (residuals
+// and steps of every iteration), --max-iterations K (same layers), --threads N (default 2), --dpsi
+// D --span-panels P --wake-revolutions W (override the unsteady layers' settings).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -37,6 +38,7 @@ struct Args {
   std::string case_path;
   std::string jacobian;
   bool no_refresh = false;
+  bool fd_first = false;  // broyden: forward differences for the first Jacobian
   bool verbose = false;
   int threads = 2;
   double dpsi = 0;
@@ -48,7 +50,8 @@ struct Args {
 [[noreturn]] void Usage(const char* why) {
   std::fprintf(stderr,
                "two_layer_bench: %s\nusage: two_layer_bench CASE.yaml [--jacobian "
-               "fd|broyden|lower-layer] [--no-refresh] [--verbose] [--max-iterations K] [--threads "
+               "fd|broyden|lower-layer] [--no-refresh] [--fd-first] [--verbose] [--max-iterations "
+               "K] [--threads "
                "N] [--dpsi D] "
                "[--span-panels P] [--wake-revolutions W]\n",
                why);
@@ -69,6 +72,8 @@ Args ParseArgs(int argc, char** argv) {
       a.verbose = true;
     } else if (s == "--no-refresh") {
       a.no_refresh = true;
+    } else if (s == "--fd-first") {
+      a.fd_first = true;
     } else if (s == "--threads") {
       a.threads = std::atoi(value().c_str());
     } else if (s == "--dpsi") {
@@ -121,6 +126,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   const aero::CaseSpec& spec = valid->case_spec;
+  if (args.fd_first) {
+    for (trim::LayerSpec& l : valid->trim.layers) l.path_simplex = false;
+  }
 
   // One point: the slot vector -> per-rotor controls -> the layer's model.
   auto evaluate_point = [&](int layer,

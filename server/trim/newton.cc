@@ -113,6 +113,14 @@ class Solver {
   // (with the summary terminated) on cancellation or evaluator error.
   bool RunBatch(int iteration, const Eigen::VectorXd& x, BatchKind kind,
                 std::vector<Eigen::VectorXd>* out);
+  // Evaluates `points` as one batch (RunBatch's checks and counting).
+  bool EvaluatePoints(int iteration, const std::vector<EvalPoint>& points,
+                      std::vector<Eigen::VectorXd>* out);
+  // The first Jacobian of kBroyden with a step_predictor: the N staircase
+  // points towards the step the predictor takes from residual r at x, and
+  // the Jacobian through them. False (summary terminated) as FiniteDifference.
+  bool PathSimplex(int iteration, const Eigen::VectorXd& x, const Eigen::VectorXd& y0,
+                   const Eigen::VectorXd& r, Eigen::MatrixXd* jac);
   std::string PointName(int index) const;
   // Finishes the current record (if any) and terminates.
   void Finish(Termination t, std::string message);
@@ -213,10 +221,6 @@ Eigen::Index Solver::WorstOutput(const Eigen::VectorXd& residual) const {
 
 bool Solver::RunBatch(int iteration, const Eigen::VectorXd& x, BatchKind kind,
                       std::vector<Eigen::VectorXd>* out) {
-  if (cb_.is_cancelled && cb_.is_cancelled()) {
-    Finish(Termination::kCancelled, "cancelled");
-    return false;
-  }
   std::vector<EvalPoint> points;
   if (kind != BatchKind::kPerturbationsOnly) points.push_back({x, 0});
   if (kind != BatchKind::kBaseOnly) {
@@ -225,6 +229,15 @@ bool Solver::RunBatch(int iteration, const Eigen::VectorXd& x, BatchKind kind,
       pt.x[k] += o_.jacobian_step;
       points.push_back(std::move(pt));
     }
+  }
+  return EvaluatePoints(iteration, points, out);
+}
+
+bool Solver::EvaluatePoints(int iteration, const std::vector<EvalPoint>& points,
+                            std::vector<Eigen::VectorXd>* out) {
+  if (cb_.is_cancelled && cb_.is_cancelled()) {
+    Finish(Termination::kCancelled, "cancelled");
+    return false;
   }
   absl::StatusOr<std::vector<Eigen::VectorXd>> result = evaluate_(iteration, points);
   if (!result.ok()) {
@@ -289,6 +302,44 @@ std::string Solver::SingularMessage(const Eigen::JacobiSVD<Eigen::MatrixXd>& svd
                       " (the combination ", combination, " is unreachable)");
 }
 
+bool Solver::PathSimplex(int iteration, const Eigen::VectorXd& x, const Eigen::VectorXd& y0,
+                         const Eigen::VectorXd& r, Eigen::MatrixXd* jac) {
+  const Eigen::VectorXd s =
+      o_.step_predictor.jacobiSvd(Eigen::ComputeThinU | Eigen::ComputeThinV).solve(r);
+  std::vector<EvalPoint> points;
+  Eigen::MatrixXd dx = Eigen::MatrixXd::Zero(n_, n_);  // column k: point k+1 - x
+  Eigen::VectorXd at = x;
+  for (Eigen::Index k = 0; k < n_; ++k) {
+    const double sk = std::isfinite(s[k]) ? s[k] : 0.0;
+    const double size = std::clamp(std::abs(sk), o_.jacobian_step, o_.step_limit);
+    at[k] += sk < 0 ? -size : size;
+    dx.col(k) = at - x;
+    points.push_back({at, static_cast<int>(k) + 1});
+  }
+  std::vector<Eigen::VectorXd> ys;
+  if (!EvaluatePoints(iteration, points, &ys)) return false;
+  record_->evaluations += static_cast<int>(ys.size());
+  s_.jacobian_evaluations += static_cast<int>(n_);
+  Eigen::MatrixXd dy(m_, n_);
+  for (Eigen::Index k = 0; k < n_; ++k) {
+    for (Eigen::Index i = 0; i < m_; ++i) {
+      if (!std::isfinite(ys[k][i])) {
+        Finish(Termination::kNonFiniteOutputs,
+               absl::StrCat("non-finite output ", p_.output_names[i], " = ", ys[k][i], " at point ",
+                            k + 1, " (staircase to ", p_.control_names[k], ") of iteration ",
+                            iteration));
+        return false;
+      }
+    }
+    dy.col(k) = ys[k] - y0;
+  }
+  // J dx = dy for every point; dx is upper triangular with a nonzero
+  // diagonal (each |step| >= jacobian_step).
+  *jac = dx.transpose().triangularView<Eigen::Lower>().solve(dy.transpose()).transpose();
+  measured_ = true;
+  return true;
+}
+
 bool Solver::FiniteDifference(int iteration, const Eigen::VectorXd& x, const Eigen::VectorXd& y0,
                               std::vector<Eigen::VectorXd>* perturbed, Eigen::MatrixXd* jac) {
   std::vector<Eigen::VectorXd> requested;
@@ -325,6 +376,9 @@ NewtonSummary Solver::Run() {
   bool base_only = false;
   Eigen::MatrixXd jac;  // the Jacobian of updating policies, kept across iterations
   if (o_.jacobian == JacobianPolicy::kInitial) jac = o_.initial_jacobian;
+  // kBroyden with a step predictor: the first Jacobian from the staircase.
+  const bool path_simplex = o_.jacobian == JacobianPolicy::kBroyden &&
+                            o_.step_predictor.rows() == m_ && o_.step_predictor.cols() == n_;
   // The previous base point, for Broyden updates.
   bool have_prev = false;
   Eigen::VectorXd prev_x, prev_y;
@@ -338,7 +392,7 @@ NewtonSummary Solver::Run() {
     if (last) {
       kind = BatchKind::kBaseOnly;
     } else if (updating) {
-      kind = jac.size() == 0 ? BatchKind::kFull : BatchKind::kBaseOnly;
+      kind = jac.size() == 0 && !path_simplex ? BatchKind::kFull : BatchKind::kBaseOnly;
     } else if (base_only) {
       kind = BatchKind::kBaseOnly;
     }
@@ -395,6 +449,9 @@ NewtonSummary Solver::Run() {
       // Finite differences after a failed verification: the perturbations
       // around the base point just evaluated.
       if (!FiniteDifference(iteration, x, y0, nullptr, &jac)) break;
+    } else if (jac.size() == 0) {  // path_simplex's first step
+      if (!PathSimplex(iteration, x, y0, r, &jac)) break;
+      source = JacobianSource::kPathSimplex;
     } else if (!have_prev) {
       source = JacobianSource::kInitial;  // kInitial's first step
     } else if (o_.refresh_on_stall && !(record_->residual_norm < prev_norm)) {
@@ -509,6 +566,8 @@ const char* JacobianSourceName(JacobianSource s) {
       return "initial";
     case JacobianSource::kKept:
       return "kept";
+    case JacobianSource::kPathSimplex:
+      return "simplex";
   }
   return "unknown";
 }

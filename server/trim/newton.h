@@ -41,6 +41,8 @@ enum class JacobianSource {
   kInitial,           // NewtonOptions::initial_jacobian as given
   kKept,              // the previous (measured) Jacobian unchanged: the last step was
                       // shorter than jacobian_step in every control, too short a secant
+  kPathSimplex,       // measured on the staircase to the predicted step
+                      // (NewtonOptions::step_predictor)
 };
 
 const char* JacobianSourceName(JacobianSource s);
@@ -69,6 +71,19 @@ struct NewtonOptions {
   JacobianPolicy jacobian = JacobianPolicy::kFiniteDifference;
   // kInitial only: outputs x free controls, finite.
   Eigen::MatrixXd initial_jacobian;
+  // kBroyden only (empty: not used): another model's Jacobian (outputs x free
+  // controls, e.g. the previous layer's) that places the points of the first
+  // Jacobian. The first batch is then the base point x alone; with its
+  // residual r, this Jacobian predicts the step s (least squares). The N
+  // points follow as one batch on a staircase from x towards x + s: point k
+  // moves controls 1..k each by its s_j (at least jacobian_step and at most
+  // step_limit in magnitude, the sign of s_j), and the first Jacobian is the
+  // one whose linear model passes through the base and all N points. Its
+  // secants span the region the step crosses, so the step lands closer than
+  // from forward differences around x when the outputs curve over the step
+  // (docs/architecture.md, "Jacobian policies"). Same N + 1 evaluations, one
+  // batch more.
+  Eigen::MatrixXd step_predictor;
   // kBroyden / kInitial: when a new base point's residual norm is not smaller
   // than the previous base point's (the updated model led astray), or the
   // updated Jacobian is singular, recompute it by forward differences around

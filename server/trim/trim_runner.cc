@@ -199,6 +199,10 @@ absl::StatusOr<TrimSummary> RunTrim(const TrimSpec& spec, const LayerEvaluator& 
         break;
       case LayerJacobian::kBroyden:
         options.jacobian = JacobianPolicy::kBroyden;
+        if (ls.path_simplex && previous_jacobian.rows() == problem.targets.size() &&
+            previous_jacobian.cols() == problem.x0.size()) {
+          options.step_predictor = previous_jacobian;
+        }
         break;
       case LayerJacobian::kLowerLayer:
         // Without a Jacobian from the previous layer (it converged at its

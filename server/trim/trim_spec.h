@@ -77,6 +77,11 @@ struct LayerSpec {
   // controls, coefficient per rad), instead of forward differences or the
   // previous layer's; empty: none.
   std::vector<double> initial_jacobian;
+  // broyden after another layer: place the first Jacobian's points on the
+  // staircase to the step the previous layer's Jacobian predicts
+  // (NewtonOptions::step_predictor) instead of forward differences around
+  // the start. False: forward differences (for comparisons).
+  bool path_simplex = true;
 };
 
 struct TrimSpec {

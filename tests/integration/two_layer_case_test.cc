@@ -120,14 +120,22 @@ Trimmed TrimAndReport(const std::string& jacobian) {
   return t;
 }
 
-TEST(PaperTwoLayerCase, BroydenSpendsNPlusThreeLayerTwoEvaluations) {
+// The goal: N + 2 layer-2 evaluations with broyden (N = 3). Its
+// first Jacobian lies on the staircase to the step layer 1's Jacobian
+// predicts, and its one step lands inside the tolerances (measured 0.31 of
+// them; from forward differences around the start it lands at 4.6, and the
+// layer needs N + 3; docs/validation.md 9.3).
+TEST(PaperTwoLayerCase, BroydenSpendsNPlusTwoLayerTwoEvaluations) {
   const Trimmed b = TrimAndReport("broyden");
   ASSERT_TRUE(b.summary.converged) << b.summary.message;
   const trim::NewtonSummary& l2 = b.summary.layers[1].newton;
-  // N = 3 free controls. Measured 6 = N + 3; the goal N + 2 is not
-  // met (docs/validation.md 9.3 explains why); this guards against losing more.
-  EXPECT_LE(l2.evaluations, 6);
+  EXPECT_EQ(l2.evaluations, 5);
+  EXPECT_EQ(l2.iterations, 1);
   EXPECT_EQ(l2.jacobian_evaluations, 3);
+  ASSERT_FALSE(l2.history.empty());
+  EXPECT_EQ(l2.history[0].jacobian_source, trim::JacobianSource::kPathSimplex);
+  EXPECT_NEAR(l2.x[0] * kRadToDeg, 8.363, 0.01);
+  EXPECT_NEAR(l2.x[2] * kRadToDeg, -5.551, 0.01);
 }
 
 // The previous layer's Jacobian, Broyden-updated (the paper's plain mixed

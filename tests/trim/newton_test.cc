@@ -718,6 +718,71 @@ TEST(JacobianPolicy, BroydenSatisfiesTheSecantCondition) {
   EXPECT_LT((s->jacobian * dx - dy).cwiseAbs().maxCoeff(), 1e-12);
 }
 
+// A quadratic model with cross terms: y = A x + 0.5 [x^T H_i x]_i.
+Eigen::VectorXd Quadratic(const Eigen::VectorXd& x) {
+  Eigen::Matrix3d h0, h1, h2;
+  h0 << 0.8, 0.6, 0.0, 0.6, 0.2, 0.1, 0.0, 0.1, 0.3;
+  h1 << 0.1, 0.9, 0.2, 0.9, 0.0, 0.0, 0.2, 0.0, 0.5;
+  h2 << 0.4, 0.0, 0.7, 0.0, 0.3, 0.2, 0.7, 0.2, 0.0;
+  Eigen::VectorXd y = LinearMatrix() * x;
+  y[0] += 0.5 * x.dot(h0 * x);
+  y[1] += 0.5 * x.dot(h1 * x);
+  y[2] += 0.5 * x.dot(h2 * x);
+  return y;
+}
+
+TEST(JacobianPolicy, BroydenWithAStepPredictorMeasuresOnTheStaircaseToThePredictedStep) {
+  const Eigen::Vector3d x0(0.0, 0.0, 0.0);
+  const Eigen::Vector3d x_star(0.3, -0.25, 0.2);
+  NewtonProblem problem = MakeProblem(x0, Quadratic(x_star), 1e-12);
+  NewtonOptions options;
+  options.jacobian_step = 1e-3;
+  options.jacobian = JacobianPolicy::kBroyden;
+  // Another model's Jacobian: the linear part, 20% off on the diagonal.
+  options.step_predictor =
+      LinearMatrix() + 0.2 * Eigen::Matrix3d(LinearMatrix().diagonal().asDiagonal());
+  options.max_iterations = 1;  // stop after the first step: the summary keeps its Jacobian
+  options.step_limit = 1.0;    // the staircase's steps are below it (they are clipped to it)
+  Recorder rec;
+  rec.f = Quadratic;
+  absl::StatusOr<NewtonSummary> s = SolveNewton(problem, options, rec.Evaluator());
+  ASSERT_TRUE(s.ok()) << s.status();
+  // The base alone, then the staircase as one batch, then the step's point.
+  ASSERT_EQ(rec.batches.size(), 3u);
+  ASSERT_EQ(rec.batches[0].size(), 1u);
+  ASSERT_EQ(rec.batches[1].size(), 3u);
+  ASSERT_EQ(rec.batches[2].size(), 1u);
+  EXPECT_EQ(s->jacobian_evaluations, 3);
+  EXPECT_EQ(s->history[0].jacobian_source, JacobianSource::kPathSimplex);
+  EXPECT_STREQ(JacobianSourceName(JacobianSource::kPathSimplex), "simplex");
+  // Point k moves controls 0..k-1 by the predicted step's components; the
+  // last one is the predicted step.
+  const Eigen::VectorXd r0 = problem.targets - Quadratic(x0);
+  const Eigen::VectorXd predicted = options.step_predictor.partialPivLu().solve(r0);
+  for (int k = 0; k < 3; ++k) {
+    const EvalPoint& p = rec.batches[1][k];
+    EXPECT_EQ(p.index, k + 1);
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_NEAR(p.x[j] - x0[j], j <= k ? predicted[j] : 0.0, 1e-12) << "point " << k + 1;
+    }
+  }
+  // The Jacobian's linear model passes through the base and every point.
+  for (const EvalPoint& p : rec.batches[1]) {
+    const Eigen::VectorXd miss = s->jacobian * (p.x - x0) - (Quadratic(p.x) - Quadratic(x0));
+    EXPECT_LT(miss.cwiseAbs().maxCoeff(), 1e-12);
+  }
+  // Its step lands closer than the one from forward differences at x0.
+  NewtonOptions fd = options;
+  fd.step_predictor.resize(0, 0);
+  Recorder fd_rec;
+  fd_rec.f = Quadratic;
+  absl::StatusOr<NewtonSummary> f = SolveNewton(problem, fd, fd_rec.Evaluator());
+  ASSERT_TRUE(f.ok());
+  EXPECT_EQ(f->history[0].jacobian_source, JacobianSource::kFiniteDifference);
+  EXPECT_LT(s->history[1].residual_norm, 0.5 * f->history[1].residual_norm)
+      << s->history[1].residual_norm << " against " << f->history[1].residual_norm;
+}
+
 TEST(JacobianPolicy, ExactInitialJacobianSolvesALinearSystemWithTwoEvaluations) {
   const Eigen::Matrix3d a = LinearMatrix();
   Recorder rec;

@@ -434,7 +434,19 @@ TEST(RunTrim, BroydenLayerMeasuresItsJacobianOnce) {
   ASSERT_TRUE(s->converged) << s->message;
   const NewtonSummary& l2 = s->layers[1].newton;
   EXPECT_EQ(l2.jacobian_evaluations, 3);
-  EXPECT_EQ(l2.history[0].jacobian_source, JacobianSource::kFiniteDifference);
+  // After a lower layer, on the staircase to the step layer 1's Jacobian
+  // predicts; without path_simplex by forward differences around the start.
+  EXPECT_EQ(l2.history[0].jacobian_source, JacobianSource::kPathSimplex);
+  TrimSpec spec;
+  Model fd_model;
+  ASSERT_TRUE(RunTwoLayers(LayerJacobian::kBroyden, &fd_model, &spec).ok());
+  spec.layers[1].path_simplex = false;
+  Model again;
+  again.gains = {1.0, 1.2};  // as RunTwoLayers sets them
+  absl::StatusOr<TrimSummary> fd = RunTrim(spec, again.Evaluator());
+  ASSERT_TRUE(fd.ok() && fd->converged);
+  EXPECT_EQ(fd->layers[1].newton.jacobian_evaluations, 3);
+  EXPECT_EQ(fd->layers[1].newton.history[0].jacobian_source, JacobianSource::kFiniteDifference);
 }
 
 TEST(RunTrim, AWarmStartShiftsTheLayerStartAndGivesItsFirstJacobian) {
