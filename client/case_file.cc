@@ -828,6 +828,7 @@ void Parser::ParseLayer(const YAML::Node& n, const std::string& path, int index,
                          "step_limit",
                          "jacobian",
                          "jacobian_refresh",
+                         "first_jacobian",
                          "tolerance",
                          "dpsi",
                          "span_panels",
@@ -946,6 +947,18 @@ void Parser::ParseLayer(const YAML::Node& n, const std::string& path, int index,
            "lower-layer needs a previous layer (this is the first layer)");
     }
     if (j != "fd") layer->set_jacobian(j);
+  }
+  if (const std::optional<Entry> e = m.Get("first_jacobian")) {
+    const std::string f = String(e->value, m.PathOf("first_jacobian"));
+    if (f != "simplex" && f != "fd") {
+      Fail(e->value, m.PathOf("first_jacobian"),
+           absl::StrCat("unknown first Jacobian '", f, "' (known: simplex, fd)"));
+    }
+    if (layer->jacobian() != "broyden") {
+      Fail(e->value, m.PathOf("first_jacobian"),
+           "only with jacobian: broyden (the other policies measure no first Jacobian this way)");
+    }
+    layer->set_first_jacobian(f);
   }
   if (const std::optional<Entry> e = m.Get("jacobian_refresh")) {
     layer->set_jacobian_no_refresh(!Bool(e->value, m.PathOf("jacobian_refresh")));

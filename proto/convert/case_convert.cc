@@ -736,6 +736,17 @@ absl::StatusOr<ValidatedRequest> ValidateRequest(const v1::TrimRequest& request)
                                                    "' (known: fd, broyden, lower-layer)"));
     }
     ls.jacobian_refresh = !l.jacobian_no_refresh();
+    if (!l.first_jacobian().empty()) {
+      if (l.first_jacobian() != "simplex" && l.first_jacobian() != "fd") {
+        return Bad(
+            field + ".first_jacobian",
+            absl::StrCat("unknown first Jacobian '", l.first_jacobian(), "' (known: simplex, fd)"));
+      }
+      if (ls.jacobian != trim::LayerJacobian::kBroyden) {
+        return Bad(field + ".first_jacobian", "only with jacobian: broyden");
+      }
+    }
+    ls.path_simplex = l.first_jacobian() != "fd";
     if (l.has_tolerance()) {
       const v1::Tolerance& lt = l.tolerance();
       if (!std::isfinite(lt.force()) || lt.force() < 0) {

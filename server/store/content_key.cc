@@ -108,6 +108,7 @@ std::string ContentKey(const v1::Case& c, const v1::Layer& layer,
   model.clear_deadline_s();
   model.clear_jacobian();
   model.clear_jacobian_no_refresh();
+  model.clear_first_jacobian();
   model.clear_tolerance();
   model.clear_start_shift_deg();
   model.clear_initial_jacobian_per_deg();

@@ -323,7 +323,7 @@ TEST(ParseCaseText, UnsteadyLayerWithJacobianPolicyAndOwnTolerance) {
       "  - {model: unsteady, dpsi: 15, span_panels: 12, wake_revolutions: 2,\n"
       "     max_revolutions: 6, periodic_tolerance: 1.0e-3, core: lamb_oseen,\n"
       "     core_radius: 0.1, histories: true, jacobian: broyden,\n"
-      "     jacobian_refresh: false}\n"
+      "     jacobian_refresh: false, first_jacobian: fd}\n"
       "  - {model: unsteady, jacobian: lower-layer}\n");
   absl::StatusOr<v1::TrimRequest> r = ParseCaseText(text, kFile);
   ASSERT_TRUE(r.ok()) << r.status();
@@ -338,6 +338,7 @@ TEST(ParseCaseText, UnsteadyLayerWithJacobianPolicyAndOwnTolerance) {
   EXPECT_EQ(u.model(), "unsteady");
   EXPECT_EQ(u.jacobian(), "broyden");
   EXPECT_TRUE(u.jacobian_no_refresh());
+  EXPECT_EQ(u.first_jacobian(), "fd");
   EXPECT_DOUBLE_EQ(u.unsteady().dpsi_deg(), 15);
   EXPECT_EQ(u.unsteady().span_panels(), 12);
   EXPECT_EQ(u.unsteady().wake_revolutions(), 2);
@@ -732,6 +733,10 @@ TEST(ParseCaseText, EveryErrorClassNamesFileLineAndKey) {
        "must be > 0"},
       {With("radial: 40", "radial: 40, jacobian_refresh: sometimes"),
        f + "24: layers[0].jacobian_refresh", "expected true or false"},
+      {With("radial: 40", "radial: 40, jacobian: broyden, first_jacobian: secant"),
+       f + "24: layers[0].first_jacobian", "unknown first Jacobian 'secant' (known: simplex, fd)"},
+      {With("radial: 40", "radial: 40, first_jacobian: fd"), f + "24: layers[0].first_jacobian",
+       "only with jacobian: broyden (the other policies measure no first Jacobian this way)"},
       {With("{model: actuator,", "{model: analytic,"), f + "24: layers[0].inflow",
        "not a setting of the analytic model"},
       {With("radial: 40", "radial: 0"), f + "24: layers[0].radial", "must be >= 1, got 0"},

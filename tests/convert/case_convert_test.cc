@@ -379,6 +379,11 @@ TEST(ValidateRequest, AnExternalLayerDispatchesToItsSolversModelName) {
   EXPECT_EQ(v->trim.layers[0].model, "actuator");
   EXPECT_EQ(v->trim.layers[1].model, "external:hmb3.L2");
   EXPECT_EQ(v->trim.layers[1].jacobian, trim::LayerJacobian::kBroyden);
+  EXPECT_TRUE(v->trim.layers[1].path_simplex);  // the default first Jacobian
+  l2->set_first_jacobian("fd");
+  v = ValidateRequest(req);
+  ASSERT_TRUE(v.ok()) << v.status();
+  EXPECT_FALSE(v->trim.layers[1].path_simplex);
   EXPECT_TRUE(IsExternalSolverName("a-b_c.9"));
   EXPECT_FALSE(IsExternalSolverName(""));
   EXPECT_FALSE(IsExternalSolverName("a b"));
@@ -395,6 +400,13 @@ TEST(ValidateRequest, RejectsBadLayerSettingsNamingTheField) {
        "layers[0].jacobian: unknown Jacobian policy 'secant' (known: fd, broyden, lower-layer)"},
       {[](v1::Layer* l) { l->set_jacobian("lower-layer"); },
        "layers[0].jacobian: lower-layer needs a previous layer (this is the first layer)"},
+      {[](v1::Layer* l) {
+         l->set_jacobian("broyden");
+         l->set_first_jacobian("secant");
+       },
+       "layers[0].first_jacobian: unknown first Jacobian 'secant' (known: simplex, fd)"},
+      {[](v1::Layer* l) { l->set_first_jacobian("fd"); },
+       "layers[0].first_jacobian: only with jacobian: broyden"},
       {[](v1::Layer* l) { l->mutable_tolerance()->set_moment(-1); },
        "layers[0].tolerance.moment: must be > 0 (got -1)"},
       {[](v1::Layer* l) {

@@ -298,6 +298,7 @@ TEST(ContentKeyTest, KeyDependsOnPhysicsAndControlsOnly) {
   newton.set_jacobian_step_deg(0.2);
   newton.add_start_shift_deg(0.5);  // warm starts move the solve, not a result
   newton.add_initial_jacobian_per_deg(1e-3);
+  newton.set_first_jacobian("fd");
   EXPECT_EQ(ContentKey(renamed, newton, controls), key);  // not physics
   t->set_value_deg(8.0 + 1e-12);
   EXPECT_EQ(ContentKey(c, layer, controls), key);  // equal to 1e-9 deg
