@@ -202,6 +202,7 @@ void CoordinatorSession::SendResult(const v1::Assignment& assignment,
   }
   v1::WorkerMessage m;
   *m.mutable_result() = result;
+  m.mutable_result()->set_attempt(assignment.attempt());
   Write(m);
 }
 

@@ -129,8 +129,11 @@ void WorkerPool::OnResult(int64_t worker_id, const v1::EvaluationResult& result)
     if (it == workers_.end()) return;
     Worker& w = it->second;
     w.last_seen = Clock::now();
-    if (!w.busy || w.current.task.assignment.evaluation_id() != result.evaluation_id()) {
-      return;  // a result for a dispatch that already ended (deadline, cancel)
+    if (!w.busy || w.current.task.assignment.evaluation_id() != result.evaluation_id() ||
+        (result.attempt() != 0 && result.attempt() != w.current.attempts)) {
+      // A result for a dispatch that already ended (deadline, cancel), also
+      // when the same evaluation was sent to this worker again since.
+      return;
     }
     if (!result.ok()) {
       EndAttemptLocked(w, "failed", result.error(), d, /*retry=*/!result.final());

@@ -7,6 +7,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -127,6 +130,57 @@ TEST(WorkerPoolTest, AWorkerWithoutRevisionsIsSentExternalSolversOnly) {
   EXPECT_THAT(legacy.received, ElementsAre("JOB-2"));
   EXPECT_FALSE(built_in.result.has_value());
   EXPECT_EQ(pool.QueuedCount(), 1);
+}
+
+// An attempt past its deadline is sent again, here to the same (only)
+// worker; the late result of the first dispatch is then not taken for the
+// second one's.
+TEST(WorkerPoolTest, ALateResultOfAnEarlierAttemptIsIgnored) {
+  WorkerPoolOptions options;
+  options.monitor_period = std::chrono::milliseconds(10);
+  WorkerPool pool(options);
+  std::mutex mu;
+  std::condition_variable cv;
+  std::vector<int> attempts;  // of the assignments received
+  v1::WorkerHello hello;
+  hello.set_name("only");
+  hello.add_models("analytic");
+  (*hello.mutable_model_revisions())["analytic"] = aero::kAnalyticModelRevision;
+  const int64_t id = pool.Register(
+      hello, "peer",
+      [&](const v1::CoordinatorMessage& m) {
+        if (m.has_assignment()) {
+          std::lock_guard lock(mu);
+          attempts.push_back(m.assignment().attempt());
+          cv.notify_all();
+        }
+        return true;
+      },
+      [] {});
+  Outcome out;
+  EvalTask task = Task("JOB-1", "analytic", &out);
+  task.deadline = std::chrono::milliseconds(200);
+  pool.Submit(std::move(task));
+  {
+    std::unique_lock lock(mu);
+    ASSERT_TRUE(cv.wait_for(lock, std::chrono::seconds(30), [&] { return attempts.size() >= 2; }));
+    EXPECT_EQ(attempts[0], 1);
+    EXPECT_EQ(attempts[1], 2);
+  }
+  v1::EvaluationResult late;
+  late.set_evaluation_id("JOB-1");
+  late.set_ok(false);
+  late.set_error("cancelled");
+  late.set_attempt(1);
+  pool.OnResult(id, late);
+  EXPECT_FALSE(out.result.has_value());  // not the second attempt's result
+  v1::EvaluationResult done;
+  done.set_evaluation_id("JOB-1");
+  done.set_ok(true);
+  done.set_attempt(2);
+  pool.OnResult(id, done);
+  ASSERT_TRUE(out.result.has_value());
+  EXPECT_TRUE(out.result->ok()) << out.result->status();
 }
 
 TEST(WorkerPoolTest, BuiltInRevisionsAreNumberedFromOneAndUnknownNamesHaveNone) {
