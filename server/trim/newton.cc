@@ -119,6 +119,10 @@ class Solver {
   // The first Jacobian of kBroyden with a step_predictor: the N staircase
   // points towards the step the predictor takes from residual r at x, and
   // the Jacobian through them. False (summary terminated) as FiniteDifference.
+  // False (summary terminated, naming the output and point_name(k)) when an
+  // output of the Jacobian points `ys` is not finite.
+  bool AllFinite(const std::vector<Eigen::VectorXd>& ys, int iteration,
+                 const std::function<std::string(Eigen::Index)>& point_name);
   bool PathSimplex(int iteration, const Eigen::VectorXd& x, const Eigen::VectorXd& y0,
                    const Eigen::VectorXd& r, Eigen::MatrixXd* jac);
   std::string PointName(int index) const;
@@ -302,6 +306,21 @@ std::string Solver::SingularMessage(const Eigen::JacobiSVD<Eigen::MatrixXd>& svd
                       " (the combination ", combination, " is unreachable)");
 }
 
+bool Solver::AllFinite(const std::vector<Eigen::VectorXd>& ys, int iteration,
+                       const std::function<std::string(Eigen::Index)>& point_name) {
+  for (Eigen::Index k = 0; k < static_cast<Eigen::Index>(ys.size()); ++k) {
+    for (Eigen::Index i = 0; i < m_; ++i) {
+      if (!std::isfinite(ys[k][i])) {
+        Finish(Termination::kNonFiniteOutputs,
+               absl::StrCat("non-finite output ", p_.output_names[i], " = ", ys[k][i], " at ",
+                            point_name(k), " of iteration ", iteration));
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
 bool Solver::PathSimplex(int iteration, const Eigen::VectorXd& x, const Eigen::VectorXd& y0,
                          const Eigen::VectorXd& r, Eigen::MatrixXd* jac) {
   const Eigen::VectorXd s =
@@ -320,19 +339,13 @@ bool Solver::PathSimplex(int iteration, const Eigen::VectorXd& x, const Eigen::V
   if (!EvaluatePoints(iteration, points, &ys)) return false;
   record_->evaluations += static_cast<int>(ys.size());
   s_.jacobian_evaluations += static_cast<int>(n_);
-  Eigen::MatrixXd dy(m_, n_);
-  for (Eigen::Index k = 0; k < n_; ++k) {
-    for (Eigen::Index i = 0; i < m_; ++i) {
-      if (!std::isfinite(ys[k][i])) {
-        Finish(Termination::kNonFiniteOutputs,
-               absl::StrCat("non-finite output ", p_.output_names[i], " = ", ys[k][i], " at point ",
-                            k + 1, " (staircase to ", p_.control_names[k], ") of iteration ",
-                            iteration));
-        return false;
-      }
-    }
-    dy.col(k) = ys[k] - y0;
+  if (!AllFinite(ys, iteration, [&](Eigen::Index k) {
+        return absl::StrCat("point ", k + 1, " (staircase to ", p_.control_names[k], ")");
+      })) {
+    return false;
   }
+  Eigen::MatrixXd dy(m_, n_);
+  for (Eigen::Index k = 0; k < n_; ++k) dy.col(k) = ys[k] - y0;
   // J dx = dy for every point; dx is upper triangular with a nonzero
   // diagonal (each |step| >= jacobian_step).
   *jac = dx.transpose().triangularView<Eigen::Lower>().solve(dy.transpose()).transpose();
@@ -349,16 +362,9 @@ bool Solver::FiniteDifference(int iteration, const Eigen::VectorXd& x, const Eig
     perturbed = &requested;
   }
   s_.jacobian_evaluations += static_cast<int>(n_);
-  for (Eigen::Index k = 0; k < n_; ++k) {
-    for (Eigen::Index i = 0; i < m_; ++i) {
-      if (!std::isfinite((*perturbed)[k][i])) {
-        Finish(
-            Termination::kNonFiniteOutputs,
-            absl::StrCat("non-finite output ", p_.output_names[i], " = ", (*perturbed)[k][i],
-                         " at ", PointName(static_cast<int>(k) + 1), " of iteration ", iteration));
-        return false;
-      }
-    }
+  if (!AllFinite(*perturbed, iteration,
+                 [&](Eigen::Index k) { return PointName(static_cast<int>(k) + 1); })) {
+    return false;
   }
   jac->resize(m_, n_);
   for (Eigen::Index k = 0; k < n_; ++k) jac->col(k) = ((*perturbed)[k] - y0) / o_.jacobian_step;
