@@ -325,30 +325,44 @@ bool Solver::PathSimplex(int iteration, const Eigen::VectorXd& x, const Eigen::V
                          const Eigen::VectorXd& r, Eigen::MatrixXd* jac) {
   const Eigen::VectorXd s =
       o_.step_predictor.jacobiSvd(Eigen::ComputeThinU | Eigen::ComputeThinV).solve(r);
-  std::vector<EvalPoint> points;
-  Eigen::MatrixXd dx = Eigen::MatrixXd::Zero(n_, n_);  // column k: point k+1 - x
-  Eigen::VectorXd at = x;
+  // The moves, each at least jacobian_step and at most step_limit.
+  Eigen::VectorXd move(n_);
   for (Eigen::Index k = 0; k < n_; ++k) {
     const double sk = std::isfinite(s[k]) ? s[k] : 0.0;
     const double size = std::clamp(std::abs(sk), o_.jacobian_step, o_.step_limit);
-    at[k] += sk < 0 ? -size : size;
+    move[k] = sk < 0 ? -size : size;
+  }
+  // Largest move first (ties in control order), so the staircase does not
+  // depend on the order in which the case lists its controls.
+  std::vector<Eigen::Index> order(n_);
+  for (Eigen::Index k = 0; k < n_; ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) {
+    return std::abs(move[a]) > std::abs(move[b]);
+  });
+  std::vector<EvalPoint> points;
+  Eigen::MatrixXd dx(n_, n_);  // column k: point k+1 of the batch - x
+  Eigen::VectorXd at = x;
+  for (Eigen::Index k = 0; k < n_; ++k) {
+    at[order[k]] += move[order[k]];
     dx.col(k) = at - x;
-    points.push_back({at, static_cast<int>(k) + 1});
+    // Indexed by the control the point adds to the staircase.
+    points.push_back({at, static_cast<int>(order[k]) + 1});
   }
   std::vector<Eigen::VectorXd> ys;
   if (!EvaluatePoints(iteration, points, &ys)) return false;
   record_->evaluations += static_cast<int>(ys.size());
   s_.jacobian_evaluations += static_cast<int>(n_);
   if (!AllFinite(ys, iteration, [&](Eigen::Index k) {
-        return absl::StrCat("point ", k + 1, " (staircase to ", p_.control_names[k], ")");
+        return absl::StrCat("point ", order[k] + 1, " (staircase to ", p_.control_names[order[k]],
+                            ")");
       })) {
     return false;
   }
   Eigen::MatrixXd dy(m_, n_);
   for (Eigen::Index k = 0; k < n_; ++k) dy.col(k) = ys[k] - y0;
-  // J dx = dy for every point; dx is upper triangular with a nonzero
-  // diagonal (each |step| >= jacobian_step).
-  *jac = dx.transpose().triangularView<Eigen::Lower>().solve(dy.transpose()).transpose();
+  // J dx = dy for every point; dx is a column-permuted triangular matrix
+  // with a nonzero diagonal (each |move| >= jacobian_step), so invertible.
+  *jac = dx.transpose().partialPivLu().solve(dy.transpose()).transpose();
   measured_ = true;
   return true;
 }

@@ -75,10 +75,15 @@ struct NewtonOptions {
   // controls, e.g. the previous layer's) that places the points of the first
   // Jacobian. The first batch is then the base point x alone; with its
   // residual r, this Jacobian predicts the step s (least squares). The N
-  // points follow as one batch on a staircase from x towards x + s: point k
-  // moves controls 1..k each by its s_j (at least jacobian_step and at most
-  // step_limit in magnitude, the sign of s_j), and the first Jacobian is the
-  // one whose linear model passes through the base and all N points. Its
+  // points follow as one batch on a staircase from x towards x + s: each
+  // control's move is its s_j (at least jacobian_step and at most step_limit
+  // in magnitude, the sign of s_j); the controls are taken largest move first
+  // (ties in control order), and the k-th point of the batch makes the first
+  // k moves (its EvalPoint::index is 1 + the control it adds). The first
+  // Jacobian is the one whose linear model passes through the base and all
+  // N points. The order makes the staircase independent of the order of the
+  // controls, and it measured best of the orders tried
+  // (docs/validation.md, section 9.3). Its
   // secants span the region the step crosses, so the step lands closer than
   // from forward differences around x when the outputs curve over the step
   // (docs/architecture.md, "Jacobian policies"). Same N + 1 evaluations, one
@@ -103,7 +108,10 @@ struct NewtonProblem {
 // One requested evaluation point.
 struct EvalPoint {
   Eigen::VectorXd x;
-  int index = 0;  // 0: base point; k >= 1: x perturbed along free control k-1
+  // 0: base point; k >= 1: x perturbed along free control k-1 (on a
+  // staircase, NewtonOptions::step_predictor: the point that adds control
+  // k-1's move to those before it).
+  int index = 0;
 };
 
 // Evaluates every point of a batch (concurrently if it can) and returns the

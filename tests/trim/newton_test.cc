@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -733,7 +734,7 @@ Eigen::VectorXd Quadratic(const Eigen::VectorXd& x) {
 
 TEST(JacobianPolicy, BroydenWithAStepPredictorMeasuresOnTheStaircaseToThePredictedStep) {
   const Eigen::Vector3d x0(0.0, 0.0, 0.0);
-  const Eigen::Vector3d x_star(0.3, -0.25, 0.2);
+  const Eigen::Vector3d x_star(0.2, -0.25, 0.3);
   NewtonProblem problem = MakeProblem(x0, Quadratic(x_star), 1e-12);
   NewtonOptions options;
   options.jacobian_step = 1e-3;
@@ -755,15 +756,23 @@ TEST(JacobianPolicy, BroydenWithAStepPredictorMeasuresOnTheStaircaseToThePredict
   EXPECT_EQ(s->jacobian_evaluations, 3);
   EXPECT_EQ(s->history[0].jacobian_source, JacobianSource::kPathSimplex);
   EXPECT_STREQ(JacobianSourceName(JacobianSource::kPathSimplex), "simplex");
-  // Point k moves controls 0..k-1 by the predicted step's components; the
-  // last one is the predicted step.
+  // The controls are taken largest predicted move first; the k-th point of
+  // the batch makes the first k moves (index: 1 + the control it adds), and
+  // the last one is the predicted step.
   const Eigen::VectorXd r0 = problem.targets - Quadratic(x0);
   const Eigen::VectorXd predicted = options.step_predictor.partialPivLu().solve(r0);
+  std::vector<int> order = {0, 1, 2};
+  std::sort(order.begin(), order.end(),
+            [&](int a, int b) { return std::abs(predicted[a]) > std::abs(predicted[b]); });
+  ASSERT_NE(order, (std::vector<int>{0, 1, 2}))
+      << "the test needs an order other than the controls'";
   for (int k = 0; k < 3; ++k) {
     const EvalPoint& p = rec.batches[1][k];
-    EXPECT_EQ(p.index, k + 1);
+    EXPECT_EQ(p.index, order[k] + 1);
     for (int j = 0; j < 3; ++j) {
-      EXPECT_NEAR(p.x[j] - x0[j], j <= k ? predicted[j] : 0.0, 1e-12) << "point " << k + 1;
+      const bool moved =
+          std::find(order.begin(), order.begin() + k + 1, j) != order.begin() + k + 1;
+      EXPECT_NEAR(p.x[j] - x0[j], moved ? predicted[j] : 0.0, 1e-12) << "point " << k + 1;
     }
   }
   // The Jacobian's linear model passes through the base and every point.
@@ -781,6 +790,47 @@ TEST(JacobianPolicy, BroydenWithAStepPredictorMeasuresOnTheStaircaseToThePredict
   EXPECT_EQ(f->history[0].jacobian_source, JacobianSource::kFiniteDifference);
   EXPECT_LT(s->history[1].residual_norm, 0.5 * f->history[1].residual_norm)
       << s->history[1].residual_norm << " against " << f->history[1].residual_norm;
+}
+
+TEST(JacobianPolicy, TheStaircaseDoesNotDependOnTheOrderOfTheControls) {
+  // The same quadratic problem with its controls listed in another order:
+  // the same points, so the same Jacobian (permuted) and the same step.
+  const Eigen::Vector3d x0(0.0, 0.0, 0.0);
+  const Eigen::Vector3d x_star(0.2, -0.25, 0.3);
+  const Eigen::Matrix3d predictor =
+      LinearMatrix() + 0.2 * Eigen::Matrix3d(LinearMatrix().diagonal().asDiagonal());
+  NewtonOptions options;
+  options.jacobian_step = 1e-3;
+  options.jacobian = JacobianPolicy::kBroyden;
+  options.max_iterations = 1;
+  options.step_limit = 1.0;
+  options.step_predictor = predictor;
+  Recorder rec;
+  rec.f = Quadratic;
+  absl::StatusOr<NewtonSummary> s =
+      SolveNewton(MakeProblem(x0, Quadratic(x_star), 1e-12), options, rec.Evaluator());
+  ASSERT_TRUE(s.ok()) << s.status();
+
+  // Controls in the order (2, 0, 1): u = P x, with x = P^T u.
+  Eigen::PermutationMatrix<3> perm;
+  perm.indices() << 1, 2, 0;  // x[0] -> u[1], x[1] -> u[2], x[2] -> u[0]
+  NewtonOptions permuted = options;
+  permuted.step_predictor = predictor * perm.transpose();
+  Recorder prec;
+  prec.f = [&](const Eigen::VectorXd& u) -> Eigen::VectorXd {
+    return Quadratic(perm.transpose() * u);
+  };
+  absl::StatusOr<NewtonSummary> p =
+      SolveNewton(MakeProblem(perm * x0, Quadratic(x_star), 1e-12), permuted, prec.Evaluator());
+  ASSERT_TRUE(p.ok()) << p.status();
+  ASSERT_EQ(rec.batches.size(), prec.batches.size());
+  for (size_t k = 0; k < rec.batches[1].size(); ++k) {
+    EXPECT_LT((perm.transpose() * prec.batches[1][k].x - rec.batches[1][k].x).cwiseAbs().maxCoeff(),
+              1e-15);
+  }
+  EXPECT_LT((p->jacobian * perm - s->jacobian).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((perm.transpose() * p->history[0].step - s->history[0].step).cwiseAbs().maxCoeff(),
+            1e-14);
 }
 
 TEST(JacobianPolicy, ExactInitialJacobianSolvesALinearSystemWithTwoEvaluations) {
