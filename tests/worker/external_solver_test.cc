@@ -6,11 +6,15 @@
 #include <gmock/gmock.h>
 #include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
+#include <poll.h>
 #include <signal.h>
 #include <stdlib.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -215,12 +219,17 @@ TEST_F(ExternalSolverTest, CancellationStopsTheSolverAndWhatItStarted) {
   EXPECT_FALSE(r.ok());
   EXPECT_THAT(r.error(), HasSubstr("cancelled by the coordinator"));
   EXPECT_LT(seconds, 10.0);  // the issue asks for a second; SIGTERM is immediate
-  // The background child was in the solver's process group and is gone (or
-  // a zombie awaiting its new parent).
+  // The background child was in the solver's process group and got the
+  // signal: it ends (it may still be dying when the shell has gone; a pidfd
+  // becomes readable when it has exited, ESRCH when it is already gone).
   const pid_t child = std::stoi(Read(pid_file));
-  const std::string stat = Read("/proc/" + std::to_string(child) + "/stat");
-  if (!stat.empty()) {
-    EXPECT_THAT(stat, HasSubstr(") Z ")) << stat;
+  const int pidfd = static_cast<int>(syscall(SYS_pidfd_open, child, 0));
+  if (pidfd >= 0) {
+    pollfd p{pidfd, POLLIN, 0};
+    EXPECT_EQ(poll(&p, 1, 5000), 1) << "the solver's child " << child << " is still running";
+    close(pidfd);
+  } else {
+    EXPECT_EQ(errno, ESRCH) << strerror(errno);
   }
 }
 
