@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -168,13 +169,30 @@ absl::StatusOr<fs::path> MakeDirectory(const fs::path& root, const v1::Assignmen
 
 }  // namespace
 
+std::string AnchorRelativeProgram(const std::string& command, const fs::path& cwd) {
+  const size_t start = command.find_first_not_of(" \t");
+  if (start == std::string::npos) return command;
+  const size_t end = std::min(command.find_first_of(" \t", start), command.size());
+  const std::string word = command.substr(start, end - start);
+  if (word[0] == '/' || word.find('/') == std::string::npos) return command;
+  for (char c : word) {
+    const bool plain = std::isalnum(static_cast<unsigned char>(c)) || c == '/' || c == '.' ||
+                       c == '_' || c == '-' || c == '+';
+    if (!plain) return command;  // quoted, an assignment, a variable: the shell's business
+  }
+  return command.substr(0, start) + (cwd / word).lexically_normal().string() + command.substr(end);
+}
+
 absl::StatusOr<ExternalSolver> ParseExternalFlag(const std::string& flag) {
   absl::StatusOr<std::pair<std::string, std::string>> split = convert::SplitExternalFlag(flag);
   if (!split.ok()) {
     return absl::InvalidArgumentError(
         absl::StrCat("--external '", flag, "': ", split.status().message()));
   }
-  return ExternalSolver{split->first, split->second};
+  std::error_code ec;
+  const fs::path cwd = fs::current_path(ec);
+  if (ec) return ExternalSolver{split->first, split->second};
+  return ExternalSolver{split->first, AnchorRelativeProgram(split->second, cwd)};
 }
 
 v1::EvaluationResult EvaluateExternal(const v1::Assignment& a, const ExternalOptions& options,

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <chrono>
+#include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
@@ -37,6 +38,15 @@ struct ExternalOptions {
 
 // "NAME=COMMAND" of the --external flag; InvalidArgument naming what is wrong.
 absl::StatusOr<ExternalSolver> ParseExternalFlag(const std::string& flag);
+
+// The command runs in its own directory (ExternalOptions), so a program
+// named by a relative path, the command's first word containing '/' but not
+// starting with it (`build/bin/trim-eval`, `./run.sh`), is anchored at `cwd`
+// (ParseExternalFlag passes the worker's working directory, where the user
+// started it). Any other command is returned unchanged: a bare name (found
+// through PATH), an absolute path, or a first word with shell syntax
+// (quotes, `$`, `~`, `VAR=value`).
+std::string AnchorRelativeProgram(const std::string& command, const std::filesystem::path& cwd);
 
 // Runs the assignment's solver. Never throws; a failure (unknown solver,
 // command exit status, missing or malformed result.json, the solver's own

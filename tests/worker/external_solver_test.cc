@@ -233,6 +233,37 @@ TEST_F(ExternalSolverTest, CancellationStopsTheSolverAndWhatItStarted) {
   }
 }
 
+TEST_F(ExternalSolverTest, AProgramNamedByARelativePathIsFoundFromWhereTheWorkerStarted) {
+  // The command runs in its own directory, so `bin/solver.sh` (relative to
+  // where the user started the worker) must be anchored there first.
+  fs::create_directories(root_ / "bin");
+  const fs::path script = root_ / "bin" / "solver.sh";
+  {
+    std::ofstream out(script);
+    out << "#!/bin/sh\ncat > result.json <<'EOF'\n" << kResult << "\nEOF\n";
+  }
+  fs::permissions(script, fs::perms::owner_all);
+  const std::string command = AnchorRelativeProgram("bin/solver.sh --grid L2", root_);
+  EXPECT_EQ(command, script.string() + " --grid L2");
+  Solver("cfd", command);
+  const v1::EvaluationResult r = EvaluateExternal(Assignment("cfd"), options_);
+  ASSERT_TRUE(r.ok()) << r.error();
+  EXPECT_DOUBLE_EQ(r.loads().cfy(), 0.0089);
+}
+
+TEST(AnchorRelativeProgram, OnlyAFirstWordThatIsARelativePathChanges) {
+  const fs::path cwd = "/home/me/campaign";
+  EXPECT_EQ(AnchorRelativeProgram("build/bin/trim-eval", cwd),
+            "/home/me/campaign/build/bin/trim-eval");
+  EXPECT_EQ(AnchorRelativeProgram("./run.sh a/b", cwd), "/home/me/campaign/run.sh a/b");
+  EXPECT_EQ(AnchorRelativeProgram("  ../tools/run x", cwd), "  /home/me/tools/run x");
+  // Unchanged: a name found through PATH, an absolute path, shell syntax.
+  for (const char* c : {"run_hmb --grid=L2", "/opt/hmb3/bin/run x/y", "~/bin/run",
+                        "GRID=L2 bin/run", "\"my dir/run\"", "$HOME/bin/run", "cd case && ./run"}) {
+    EXPECT_EQ(AnchorRelativeProgram(c, cwd), c);
+  }
+}
+
 TEST(ParseExternalFlag, NameEqualsCommand) {
   absl::StatusOr<ExternalSolver> s = ParseExternalFlag("hmb3=run_hmb --grid=L2");
   ASSERT_TRUE(s.ok()) << s.status();
