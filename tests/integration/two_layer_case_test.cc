@@ -1,9 +1,9 @@
-// The shipped two-layer cases of the paper's 5.21 (cases/paper-5.21-two-layer.yaml)
-// and of the Caradonna & Tung hover rotor, trimmed end to end in process: the case-file parser, the
-// request validation, trim::RunTrim and the worker's evaluation adapter (worker::Evaluate, the code
-// a trim-worker rank runs), two points of a batch at a time. Checks the claim that layer 2
-// converges in at most 2 Newton iterations after layer 1, and guards the layer-2 evaluation counts
-// and controls recorded in docs/validation.md section 9.
+// The shipped two-layer cases of the paper's 5.21 (cases/paper-5.21-two-layer.yaml),
+// of its tilt rotor 5.31 and of the Caradonna & Tung hover rotor, trimmed end to end in process:
+// the case-file parser, the request validation, trim::RunTrim and the worker's evaluation adapter
+// (worker::Evaluate, the code a trim-worker rank runs), two points of a batch at a time. Checks the
+// issue's claim that layer 2 converges in at most 2 Newton iterations after layer 1, and guards the
+// layer-2 evaluation counts and controls recorded in docs/validation.md section 9.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -122,7 +122,7 @@ Trimmed TrimAndReport(const std::string& jacobian) {
 
 // The goal: N + 2 layer-2 evaluations with broyden (N = 3). Its
 // first Jacobian lies on the staircase to the step layer 1's Jacobian
-// predicts, and its one step lands inside the tolerances (measured 0.31 of
+// predicts, and its one step lands inside the tolerances (measured 0.17 of
 // them; from forward differences around the start it lands at 4.6, and the
 // layer needs N + 3; docs/validation.md 9.3).
 TEST(PaperTwoLayerCase, BroydenSpendsNPlusTwoLayerTwoEvaluations) {
@@ -136,6 +136,25 @@ TEST(PaperTwoLayerCase, BroydenSpendsNPlusTwoLayerTwoEvaluations) {
   EXPECT_EQ(l2.history[0].jacobian_source, trim::JacobianSource::kPathSimplex);
   EXPECT_NEAR(l2.x[0] * kRadToDeg, 8.363, 0.01);
   EXPECT_NEAR(l2.x[2] * kRadToDeg, -5.551, 0.01);
+}
+
+// The same goal on the tilt rotor (cases/paper-5.31-two-layer.yaml: shaft,
+// theta0 and theta1c linked across the two rotors, N = 3), whose staircase
+// takes the controls largest predicted move first: measured one step landing
+// at 0.59 tolerances, 5 = N + 2 evaluations (6 with the staircase in case
+// order, landing at 1.49; docs/validation.md 9.3).
+TEST(TiltRotorTwoLayerCase, BroydenSpendsNPlusTwoLayerTwoEvaluations) {
+  const Trimmed t = TrimShipped("", "paper-5.31-two-layer.yaml");
+  ASSERT_TRUE(t.summary.converged) << t.summary.message;
+  const trim::NewtonSummary& l2 = t.summary.layers[1].newton;
+  EXPECT_EQ(t.summary.layers[1].jacobian, trim::LayerJacobian::kBroyden);
+  EXPECT_EQ(l2.evaluations, 5);
+  EXPECT_EQ(l2.iterations, 1);
+  ASSERT_FALSE(l2.history.empty());
+  EXPECT_EQ(l2.history[0].jacobian_source, trim::JacobianSource::kPathSimplex);
+  EXPECT_NEAR(l2.x[0] * kRadToDeg, 33.106, 0.01);  // shaft
+  EXPECT_NEAR(l2.x[1] * kRadToDeg, 12.536, 0.01);  // theta0
+  EXPECT_NEAR(l2.x[2] * kRadToDeg, 2.131, 0.01);   // theta1c
 }
 
 // The previous layer's Jacobian, Broyden-updated (the paper's plain mixed
