@@ -102,6 +102,10 @@ std::string Table(const std::vector<std::string>& header,
   return out;
 }
 
+std::string Counted(int64_t n, const std::string& singular, const std::string& plural) {
+  return absl::StrCat(n, " ", n == 1 ? singular : plural);
+}
+
 std::string CsvField(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;
   std::string q = "\"";
@@ -408,11 +412,13 @@ std::string EventLine(const v1::JobEvent& e, const v1::TrimRequest& request) {
       return "waiting: " + e.message();
     case v1::JobEvent::KIND_LAYER_FINISHED: {
       const auto& l = e.layer_summary();
-      std::string line = absl::StrFormat(
-          "layer %d (%s, jacobian %s) %s: %d iterations, %d evaluations (%d for Jacobians), %.2f s",
-          e.layer() + 1, l.model(), l.jacobian().empty() ? "fd" : l.jacobian(),
-          l.converged() ? "converged" : "stopped", l.iterations(), l.evaluations(),
-          l.jacobian_evaluations(), l.wall_seconds());
+      std::string line =
+          absl::StrFormat("layer %d (%s, jacobian %s) %s: %s, %s (%d for Jacobians), %.2f s",
+                          e.layer() + 1, l.model(), l.jacobian().empty() ? "fd" : l.jacobian(),
+                          l.converged() ? "converged" : "stopped",
+                          Counted(l.iterations(), "iteration", "iterations"),
+                          Counted(l.evaluations(), "evaluation", "evaluations"),
+                          l.jacobian_evaluations(), l.wall_seconds());
       if (const std::string w = PeriodicityWarning(e.layer(), l); !w.empty()) {
         absl::StrAppend(&line, "\n", w);
       }

@@ -2,6 +2,7 @@
 // JSON and CSV for scripts. Angles in degrees.
 #pragma once
 
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -33,6 +34,8 @@ nlohmann::ordered_json WorkersToJson(const std::vector<v1::WorkerInfo>& workers)
 // Left-aligned columns separated by two spaces, header first.
 std::string Table(const std::vector<std::string>& header,
                   const std::vector<std::vector<std::string>>& rows);
+// "1 iteration", "3 iterations": n and the noun in the right number.
+std::string Counted(int64_t n, const std::string& singular, const std::string& plural);
 // A CSV field, quoted when it holds a comma, a quote or a newline.
 std::string CsvField(const std::string& s);
 

@@ -277,8 +277,10 @@ void RunPoint(Run& run, int i) {
   run.state.points[i] = rec;
   run.Save(i);
   run.Say(Prefix(run, i) +
-          absl::StrFormat("%s, %d iterations, %d evaluations (%d reused), %.2f s", rec.status,
-                          rec.iterations, rec.evaluations, rec.cache_hits, rec.wall_seconds) +
+          absl::StrFormat("%s, %s, %s (%d reused), %.2f s", rec.status,
+                          Counted(rec.iterations, "iteration", "iterations"),
+                          Counted(rec.evaluations, "evaluation", "evaluations"), rec.cache_hits,
+                          rec.wall_seconds) +
           (rec.status == "converged" ? "" : ": " + rec.message));
   if (!run.options->verbose) {  // verbose: already printed with the layer
     for (const std::string& w : rec.warnings) run.Say(Prefix(run, i) + w);

@@ -56,6 +56,25 @@ TEST(EventLine, NamesPerRotorTargets) {
   EXPECT_THAT(line, HasSubstr(" CFY +1.000e-03 upper.CFY -2.000e-03"));
 }
 
+TEST(EventLine, CountsInTheRightNumber) {
+  v1::JobEvent e;
+  e.set_kind(v1::JobEvent::KIND_LAYER_FINISHED);
+  e.set_layer(1);
+  v1::LayerSummary* l = e.mutable_layer_summary();
+  l->set_model("unsteady");
+  l->set_jacobian("broyden");
+  l->set_converged(true);
+  l->set_iterations(1);
+  l->set_evaluations(5);
+  l->set_jacobian_evaluations(3);
+  l->set_wall_seconds(0.8);
+  EXPECT_EQ(EventLine(e, PerRotorJob().request()),
+            "layer 2 (unsteady, jacobian broyden) converged: 1 iteration, 5 evaluations (3 for "
+            "Jacobians), 0.80 s");
+  EXPECT_EQ(Counted(1, "evaluation", "evaluations"), "1 evaluation");
+  EXPECT_EQ(Counted(0, "evaluation", "evaluations"), "0 evaluations");
+}
+
 TEST(PeriodicityWarning, SaysWhoseMarchWasCutShort) {
   v1::LayerSummary l;
   l.set_evaluations(6);
