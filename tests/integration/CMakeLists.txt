@@ -19,14 +19,16 @@ target_compile_definitions(fault_test PRIVATE TRIMD_PATH="$<TARGET_FILE:trimd>"
 add_dependencies(fault_test trimd trim-worker)
 gtest_discover_tests(fault_test PROPERTIES LABELS service TIMEOUT 120)
 
-# The shipped two-layer 5.21 case, in process (parser, validation, RunTrim,
-# worker::Evaluate).
+# The shipped two-layer cases (5.21, the tilt rotor 5.31, Caradonna & Tung), in
+# process (parser, validation, RunTrim, worker::Evaluate). One ctest entry per
+# test, so they spread over ctest -j and each has its own timeout (the 5.31
+# trim takes 12 s, about 10 minutes under the sanitizers).
 add_executable(two_layer_case_test two_layer_case_test.cc)
 target_include_directories(two_layer_case_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(two_layer_case_test PRIVATE rotortrim_casefile rotortrim_convert
   rotortrim_trim rotortrim_worker Threads::Threads GTest::gtest_main)
 target_compile_definitions(two_layer_case_test PRIVATE ROTORTRIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_test(NAME two_layer_case_test COMMAND two_layer_case_test)
+gtest_discover_tests(two_layer_case_test PROPERTIES TIMEOUT 1500)
 
 add_executable(sweep_service_test sweep_service_test.cc)
 target_include_directories(sweep_service_test PRIVATE ${PROJECT_SOURCE_DIR})
