@@ -78,6 +78,16 @@ absl::Status ValidateProblem(const NewtonProblem& p, const NewtonOptions& o) {
     return absl::InvalidArgumentError(
         absl::StrCat("options.singular_threshold must be in [0, 1), got ", o.singular_threshold));
   }
+  if (o.step_predictor.size() > 0) {
+    if (o.step_predictor.rows() != m || o.step_predictor.cols() != n) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "options.step_predictor is ", o.step_predictor.rows(), " x ", o.step_predictor.cols(),
+          ", expected ", m, " x ", n, " (targets x free controls) or empty"));
+    }
+    if (!o.step_predictor.allFinite()) {
+      return absl::InvalidArgumentError("options.step_predictor has non-finite entries");
+    }
+  }
   if (o.jacobian == JacobianPolicy::kInitial) {
     if (o.initial_jacobian.rows() != m || o.initial_jacobian.cols() != n) {
       return absl::InvalidArgumentError(absl::StrCat(
@@ -116,13 +126,13 @@ class Solver {
   // Evaluates `points` as one batch (RunBatch's checks and counting).
   bool EvaluatePoints(int iteration, const std::vector<EvalPoint>& points,
                       std::vector<Eigen::VectorXd>* out);
+  // False (summary terminated, naming the output and point_name(k)) when an
+  // output of the points `ys` is not finite.
+  bool AllFinite(const std::vector<Eigen::VectorXd>& ys, int iteration,
+                 const std::function<std::string(Eigen::Index)>& point_name);
   // The first Jacobian of kBroyden with a step_predictor: the N staircase
   // points towards the step the predictor takes from residual r at x, and
   // the Jacobian through them. False (summary terminated) as FiniteDifference.
-  // False (summary terminated, naming the output and point_name(k)) when an
-  // output of the Jacobian points `ys` is not finite.
-  bool AllFinite(const std::vector<Eigen::VectorXd>& ys, int iteration,
-                 const std::function<std::string(Eigen::Index)>& point_name);
   bool PathSimplex(int iteration, const Eigen::VectorXd& x, const Eigen::VectorXd& y0,
                    const Eigen::VectorXd& r, Eigen::MatrixXd* jac);
   std::string PointName(int index) const;
@@ -329,7 +339,8 @@ bool Solver::PathSimplex(int iteration, const Eigen::VectorXd& x, const Eigen::V
   Eigen::VectorXd move(n_);
   for (Eigen::Index k = 0; k < n_; ++k) {
     const double sk = std::isfinite(s[k]) ? s[k] : 0.0;
-    const double size = std::clamp(std::abs(sk), o_.jacobian_step, o_.step_limit);
+    // (std::clamp would be undefined for a step_limit below jacobian_step.)
+    const double size = std::max(o_.jacobian_step, std::min(std::abs(sk), o_.step_limit));
     move[k] = sk < 0 ? -size : size;
   }
   // Largest move first (ties in control order), so the staircase does not
@@ -396,9 +407,9 @@ NewtonSummary Solver::Run() {
   bool base_only = false;
   Eigen::MatrixXd jac;  // the Jacobian of updating policies, kept across iterations
   if (o_.jacobian == JacobianPolicy::kInitial) jac = o_.initial_jacobian;
-  // kBroyden with a step predictor: the first Jacobian from the staircase.
-  const bool path_simplex = o_.jacobian == JacobianPolicy::kBroyden &&
-                            o_.step_predictor.rows() == m_ && o_.step_predictor.cols() == n_;
+  // kBroyden with a step predictor (its shape checked by ValidateProblem):
+  // the first Jacobian from the staircase.
+  const bool path_simplex = o_.jacobian == JacobianPolicy::kBroyden && o_.step_predictor.size() > 0;
   // The previous base point, for Broyden updates.
   bool have_prev = false;
   Eigen::VectorXd prev_x, prev_y;
@@ -432,15 +443,7 @@ NewtonSummary Solver::Run() {
     const Eigen::Index worst = WorstOutput(r);
     record_->residual_norm = std::abs(r[worst]) / p_.tolerances[worst];
 
-    for (Eigen::Index i = 0; i < m_; ++i) {
-      if (!std::isfinite(y0[i])) {
-        Finish(Termination::kNonFiniteOutputs,
-               absl::StrCat("non-finite output ", p_.output_names[i], " = ", y0[i], " at ",
-                            PointName(0), " of iteration ", iteration));
-        break;
-      }
-    }
-    if (done_) break;
+    if (!AllFinite({y0}, iteration, [&](Eigen::Index) { return PointName(0); })) break;
 
     bool converged = true;
     for (Eigen::Index i = 0; i < m_; ++i)

@@ -71,8 +71,9 @@ struct NewtonOptions {
   JacobianPolicy jacobian = JacobianPolicy::kFiniteDifference;
   // kInitial only: outputs x free controls, finite.
   Eigen::MatrixXd initial_jacobian;
-  // kBroyden only (empty: not used): another model's Jacobian (outputs x free
-  // controls, e.g. the previous layer's) that places the points of the first
+  // kBroyden only (empty: not used; otherwise finite, outputs x free controls,
+  // or SolveNewton returns InvalidArgument): another model's Jacobian (e.g.
+  // the previous layer's) that places the points of the first
   // Jacobian. The first batch is then the base point x alone; with its
   // residual r, this Jacobian predicts the step s (least squares). The N
   // points follow as one batch on a staircase from x towards x + s: each

@@ -188,6 +188,9 @@ absl::StatusOr<TrimSummary> RunTrim(const TrimSpec& spec, const LayerEvaluator& 
       problem.tolerances[i] = ls.tolerances.empty() ? spec.targets[i].tolerance : ls.tolerances[i];
     }
 
+    // The previous layer left a Jacobian of this problem's shape.
+    const bool have_previous = previous_jacobian.rows() == problem.targets.size() &&
+                               previous_jacobian.cols() == problem.x0.size();
     NewtonOptions options;
     options.max_iterations = ls.max_iterations;
     options.jacobian_step = ls.jacobian_step_rad;
@@ -199,16 +202,12 @@ absl::StatusOr<TrimSummary> RunTrim(const TrimSpec& spec, const LayerEvaluator& 
         break;
       case LayerJacobian::kBroyden:
         options.jacobian = JacobianPolicy::kBroyden;
-        if (ls.path_simplex && previous_jacobian.rows() == problem.targets.size() &&
-            previous_jacobian.cols() == problem.x0.size()) {
-          options.step_predictor = previous_jacobian;
-        }
+        if (ls.path_simplex && have_previous) options.step_predictor = previous_jacobian;
         break;
       case LayerJacobian::kLowerLayer:
         // Without a Jacobian from the previous layer (it converged at its
         // start point) the layer measures its own first, as broyden does.
-        if (previous_jacobian.rows() == problem.targets.size() &&
-            previous_jacobian.cols() == problem.x0.size()) {
+        if (have_previous) {
           options.jacobian = JacobianPolicy::kInitial;
           options.initial_jacobian = previous_jacobian;
         } else {

@@ -931,5 +931,25 @@ TEST(JacobianPolicy, InitialJacobianShapeIsValidated) {
   EXPECT_TRUE(rec.batches.empty());
 }
 
+TEST(JacobianPolicy, StepPredictorShapeIsValidated) {
+  // A predictor of another shape is an error, not silently ignored.
+  Recorder rec;
+  rec.f = Nonlinear;
+  NewtonProblem problem = MakeProblem(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones(), 1e-10);
+  NewtonOptions options;
+  options.jacobian = JacobianPolicy::kBroyden;
+  options.step_predictor = Eigen::MatrixXd::Identity(3, 2);
+  absl::StatusOr<NewtonSummary> s = SolveNewton(problem, options, rec.Evaluator());
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(s.status().message(), HasSubstr("options.step_predictor is 3 x 2, expected 3 x 3"));
+  options.step_predictor = Eigen::MatrixXd::Identity(3, 3);
+  options.step_predictor(1, 1) = std::numeric_limits<double>::quiet_NaN();
+  s = SolveNewton(problem, options, rec.Evaluator());
+  ASSERT_FALSE(s.ok());
+  EXPECT_THAT(s.status().message(), HasSubstr("options.step_predictor has non-finite entries"));
+  EXPECT_TRUE(rec.batches.empty());
+}
+
 }  // namespace
 }  // namespace rotortrim::trim
