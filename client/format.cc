@@ -370,6 +370,7 @@ nlohmann::ordered_json WorkersToJson(const std::vector<v1::WorkerInfo>& workers)
                    {"ranks", w.ranks()},
                    {"models", std::vector<std::string>(w.models().begin(), w.models().end())},
                    {"busy", w.busy()},
+                   {"quarantined", w.quarantined()},
                    {"evaluations_done", w.evaluations_done()},
                    {"build_id", w.build_id()},
                    {"peer", w.peer()},
@@ -383,7 +384,9 @@ std::string WorkersToTable(const std::vector<v1::WorkerInfo>& workers) {
   std::vector<std::vector<std::string>> rows;
   for (const auto& w : workers) {
     rows.push_back({w.name(), absl::StrCat(w.ranks()), absl::StrJoin(w.models(), ","),
-                    w.busy() ? absl::StrCat("busy ", w.evaluation_id()) : "idle",
+                    w.busy()          ? absl::StrCat("busy ", w.evaluation_id())
+                    : w.quarantined() ? std::string("quarantined")
+                                      : std::string("idle"),
                     absl::StrCat(w.evaluations_done()), w.build_id(), w.peer()});
   }
   std::string out = Table({"name", "ranks", "models", "state", "done", "build", "peer"}, rows);
@@ -391,6 +394,7 @@ std::string WorkersToTable(const std::vector<v1::WorkerInfo>& workers) {
     for (const auto& refused : w.refused_models()) {
       absl::StrAppend(&out, "not sent to ", w.name(), ": ", refused, "\n");
     }
+    if (w.quarantined()) absl::StrAppend(&out, w.name(), ": ", w.quarantine_reason(), "\n");
   }
   return out;
 }

@@ -43,6 +43,7 @@ int64_t WorkerPool::Register(const v1::WorkerHello& hello, const std::string& pe
     std::lock_guard lock(mu_);
     id = next_id_++;
     Worker& w = workers_[id];
+    w.id = id;
     w.info.set_name(hello.name().empty() ? absl::StrCat("worker-", id) : hello.name());
     for (const std::string& model : hello.models()) {
       const int want = aero::BuiltinModelRevision(model);
@@ -86,8 +87,17 @@ void WorkerPool::EndAttemptLocked(Worker& w, const std::string& outcome, const s
   w.info.clear_evaluation_id();
   AttemptEnd end{q.attempts, w.info, w.dispatched_us, NowUs(), outcome, message};
   if (q.task.on_attempt) d.calls.push_back([cb = q.task.on_attempt, end] { cb(end); });
+  if (outcome != "cancelled") q.tried.insert(w.id);
+  if (outcome == "deadline") {
+    // It may be stopped or stuck: nothing more goes to it until it answers.
+    w.quarantined = true;
+    w.info.set_quarantined(true);
+    w.info.set_quarantine_reason(absl::StrCat("missed the deadline of ",
+                                              q.task.assignment.evaluation_id(), " (", message,
+                                              "); sent nothing until it answers"));
+  }
   if (retry && outcome != "cancelled" && !shutdown_ && q.attempts < options_.max_attempts) {
-    queue_.push_front(std::move(q));  // retried first, on another idle worker
+    queue_.push_front(std::move(q));  // retried first, on another worker if one offers it
     return;
   }
   const std::string why =
@@ -129,13 +139,17 @@ void WorkerPool::OnResult(int64_t worker_id, const v1::EvaluationResult& result)
     if (it == workers_.end()) return;
     Worker& w = it->second;
     w.last_seen = Clock::now();
+    if (w.quarantined) {
+      // It answered (also when only for the dispatch it missed): it runs again.
+      w.quarantined = false;
+      w.info.set_quarantined(false);
+      w.info.clear_quarantine_reason();
+    }
     if (!w.busy || w.current.task.assignment.evaluation_id() != result.evaluation_id() ||
         (result.attempt() != 0 && result.attempt() != w.current.attempts)) {
       // A result for a dispatch that already ended (deadline, cancel), also
       // when the same evaluation was sent to this worker again since.
-      return;
-    }
-    if (!result.ok()) {
+    } else if (!result.ok()) {
       EndAttemptLocked(w, "failed", result.error(), d, /*retry=*/!result.final());
     } else {
       Queued q = std::move(w.current);
@@ -168,7 +182,7 @@ void WorkerPool::Submit(EvalTask task) {
         cb(absl::CancelledError("job cancelled"), v1::WorkerInfo{});
       });
     } else {
-      queue_.push_back({std::move(task), 0});
+      queue_.push_back({std::move(task), 0, {}});
       MatchLocked(d);
     }
   }
@@ -258,12 +272,24 @@ bool WorkerPool::WaitForWorkers(int n, std::chrono::milliseconds timeout) {
   }) && !shutdown_;
 }
 
+bool WorkerPool::WaitsForAnotherLocked(const Queued& q, int64_t worker_id) const {
+  if (!q.tried.count(worker_id)) return false;
+  for (const auto& [id, other] : workers_) {
+    if (id != worker_id && !other.quarantined && !q.tried.count(id) &&
+        other.models.count(q.task.model)) {
+      return true;
+    }
+  }
+  return false;
+}
+
 void WorkerPool::MatchLocked(Deferred& d) {
   if (shutdown_) return;
   for (auto& [id, w] : workers_) {
-    if (w.busy) continue;
+    if (w.busy || w.quarantined) continue;
     for (auto it = queue_.begin(); it != queue_.end(); ++it) {
       if (!w.models.count(it->task.model)) continue;
+      if (WaitsForAnotherLocked(*it, id)) continue;
       w.busy = true;
       w.current = std::move(*it);
       queue_.erase(it);

@@ -3,7 +3,10 @@
 // workers that offer their model, first come first served. An evaluation
 // whose worker is lost (stream dropped, heartbeats missed), that passes its
 // deadline, or that comes back with an error is queued again until
-// `max_attempts` dispatches are used up. A built-in model offered at another
+// `max_attempts` dispatches are used up. A retry goes to a worker that has
+// not yet had the evaluation whenever a connected one offers its model, and a
+// worker that misses a deadline is quarantined (sent nothing) until it answers
+// again: a hung worker does not get every retry. A built-in model offered at another
 // revision than the coordinator's (worker/aero/model_revision.h) is refused:
 // the worker is not sent its evaluations. Thread-safe.
 #pragma once
@@ -94,9 +97,11 @@ class WorkerPool {
   using Clock = std::chrono::steady_clock;
   struct Queued {
     EvalTask task;
-    int attempts = 0;  // dispatches already used
+    int attempts = 0;         // dispatches already used
+    std::set<int64_t> tried;  // workers whose dispatch of it ended
   };
   struct Worker {
+    int64_t id = 0;
     v1::WorkerInfo info;
     std::set<std::string> models;                // what it is sent
     std::map<std::string, std::string> refused;  // offered, not sent: model -> why
@@ -104,7 +109,8 @@ class WorkerPool {
     std::function<void()> drop;
     Clock::time_point last_seen;
     bool busy = false;
-    Queued current;  // valid when busy
+    bool quarantined = false;  // missed a deadline, has not answered since
+    Queued current;            // valid when busy
     Clock::time_point started;
     int64_t dispatched_us = 0;
   };
@@ -123,6 +129,10 @@ class WorkerPool {
   };
 
   void MatchLocked(Deferred& d);
+  // Whether `q` should wait for another worker rather than go to `worker_id`
+  // again: that worker had it already and a connected, unquarantined worker
+  // offering its model has not. Lock held.
+  bool WaitsForAnotherLocked(const Queued& q, int64_t worker_id) const;
   // Ends the worker's current dispatch: requeue (if `retry` and attempts
   // are left) or fail. Lock held.
   void EndAttemptLocked(Worker& w, const std::string& outcome, const std::string& message,

@@ -9,8 +9,10 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
 
 #include "rotortrim/v1/trim.grpc.pb.h"
 #include "tests/integration/process.h"
@@ -43,6 +45,32 @@ v1::TrimRequest AnalyticJob(int delay_ms) {
   l->set_model("analytic");
   l->set_analytic_delay_ms(delay_ms);
   return req;
+}
+
+// Sends `sig` to `pid` and all its descendants (mpirun's ranks may be in
+// process groups of their own).
+void SignalTree(pid_t pid, int sig) {
+  std::map<pid_t, std::vector<pid_t>> children;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream stat(entry.path() / "stat");
+    std::string line;
+    if (!std::getline(stat, line)) continue;
+    const size_t close = line.rfind(')');  // the command may hold spaces
+    if (close == std::string::npos) continue;
+    std::istringstream rest(line.substr(close + 2));
+    char state;
+    pid_t ppid;
+    if (rest >> state >> ppid) children[ppid].push_back(std::stoi(name));
+  }
+  std::vector<pid_t> todo{pid};
+  while (!todo.empty()) {
+    const pid_t p = todo.back();
+    todo.pop_back();
+    kill(p, sig);
+    for (pid_t c : children[p]) todo.push_back(c);
+  }
 }
 
 class FaultTest : public ::testing::Test {
@@ -367,6 +395,55 @@ TEST_F(FaultTest, EvaluationPastItsDeadlineIsCancelledRetriedThenFailsTheJob) {
 
   const v1::Job next = Watch(Submit(AnalyticJob(0)));
   EXPECT_EQ(next.status(), v1::JOB_STATUS_CONVERGED) << next.message();
+}
+
+// A worker that stops (SIGSTOP: its process lives, its connection stays
+// open, it answers nothing) holding an evaluation: after the deadline the
+// retry goes to the healthy worker, not back to the stopped one, which is
+// quarantined; the job converges.
+TEST_F(FaultTest, HungWorkerIsQuarantinedAndTheRetryGoesToAHealthyOne) {
+  StartTrimd();
+  StartWorker("hung");
+  WaitWorkers(1);
+  v1::TrimRequest req = AnalyticJob(300);
+  req.mutable_layers(0)->set_deadline_s(2.0);
+  req.set_no_reuse(true);
+  const std::string id = Submit(req);
+  std::string stopped;
+  const v1::Job job = Watch(id, [&](const v1::JobEvent& e) {
+    if (stopped.empty() && e.kind() == v1::JobEvent::KIND_EVALUATION_DISPATCHED) {
+      stopped = e.evaluation().id();
+      SignalTree(workers_.at("hung")->pid(), SIGSTOP);  // mpirun and its rank
+      StartWorker("healthy");  // registers after the hung one: matched second
+    }
+    return true;
+  });
+  ASSERT_FALSE(stopped.empty());
+  EXPECT_EQ(job.status(), v1::JOB_STATUS_CONVERGED) << job.message();
+
+  const auto attempts =
+      Query("SELECT attempt, outcome, worker FROM evaluation_attempts WHERE evaluation_id = '" +
+            stopped + "' ORDER BY attempt");
+  ASSERT_EQ(attempts.size(), 2u);
+  EXPECT_EQ(attempts[0].at("worker"), "hung");
+  EXPECT_EQ(attempts[0].at("outcome"), "deadline");
+  EXPECT_EQ(attempts[1].at("worker"), "healthy");
+  EXPECT_EQ(attempts[1].at("outcome"), "done");
+  EXPECT_TRUE(Query("SELECT 1 FROM evaluation_attempts a JOIN evaluations e ON e.id = "
+                    "a.evaluation_id WHERE e.job_id = '" +
+                    id + "' AND a.worker = 'hung' AND a.attempt > 1")
+                  .empty());
+
+  grpc::ClientContext ctx;
+  v1::ListWorkersResponse workers;
+  ASSERT_TRUE(stub_->ListWorkers(&ctx, v1::ListWorkersRequest{}, &workers).ok());
+  for (const v1::WorkerInfo& w : workers.workers()) {
+    if (w.name() != "hung") continue;
+    EXPECT_TRUE(w.quarantined());
+    EXPECT_NE(w.quarantine_reason().find("missed the deadline of " + stopped), std::string::npos)
+        << w.quarantine_reason();
+  }
+  SignalTree(workers_.at("hung")->pid(), SIGCONT);
 }
 
 // A worker that answers with an error: the attempt is recorded with the

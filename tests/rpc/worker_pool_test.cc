@@ -132,55 +132,147 @@ TEST(WorkerPoolTest, AWorkerWithoutRevisionsIsSentExternalSolversOnly) {
   EXPECT_EQ(pool.QueuedCount(), 1);
 }
 
-// An attempt past its deadline is sent again, here to the same (only)
-// worker; the late result of the first dispatch is then not taken for the
-// second one's.
+// A worker that registers with the analytic model; records the attempts
+// of the assignments it is sent, and wakes waiters on each.
+struct RecordingWorker {
+  std::mutex mu;
+  std::condition_variable cv;
+  std::vector<std::pair<std::string, int>> received;  // evaluation id, attempt
+  int64_t id = 0;
+
+  void Connect(WorkerPool& pool, const std::string& name) {
+    v1::WorkerHello hello;
+    hello.set_name(name);
+    hello.add_models("analytic");
+    (*hello.mutable_model_revisions())["analytic"] = aero::kAnalyticModelRevision;
+    id = pool.Register(
+        hello, "peer",
+        [this](const v1::CoordinatorMessage& m) {
+          if (m.has_assignment()) {
+            std::lock_guard lock(mu);
+            received.emplace_back(m.assignment().evaluation_id(), m.assignment().attempt());
+            cv.notify_all();
+          }
+          return true;
+        },
+        [] {});
+  }
+  size_t Count() {
+    std::lock_guard lock(mu);
+    return received.size();
+  }
+};
+
+v1::EvaluationResult Result(const std::string& id, int attempt, bool ok) {
+  v1::EvaluationResult r;
+  r.set_evaluation_id(id);
+  r.set_ok(ok);
+  if (!ok) r.set_error("cancelled");
+  r.set_attempt(attempt);
+  return r;
+}
+
+// Waits (on the task's attempt callback, run by the pool's monitor) until
+// `n` dispatches of it have ended.
+struct AttemptLatch {
+  std::mutex mu;
+  std::condition_variable cv;
+  std::vector<std::string> outcomes;
+  bool WaitFor(size_t n) {
+    std::unique_lock lock(mu);
+    return cv.wait_for(lock, std::chrono::seconds(30), [&] { return outcomes.size() >= n; });
+  }
+  void Watch(EvalTask& task) {
+    task.on_attempt = [this](const AttemptEnd& end) {
+      std::lock_guard lock(mu);
+      outcomes.push_back(end.outcome);
+      cv.notify_all();
+    };
+  }
+};
+
+// An attempt past its deadline quarantines the (only) worker: nothing is
+// sent to it until it answers. Its late answer for the first dispatch
+// releases it, the evaluation is sent again, and that late result is not
+// taken for the second dispatch's.
 TEST(WorkerPoolTest, ALateResultOfAnEarlierAttemptIsIgnored) {
   WorkerPoolOptions options;
   options.monitor_period = std::chrono::milliseconds(10);
   WorkerPool pool(options);
-  std::mutex mu;
-  std::condition_variable cv;
-  std::vector<int> attempts;  // of the assignments received
-  v1::WorkerHello hello;
-  hello.set_name("only");
-  hello.add_models("analytic");
-  (*hello.mutable_model_revisions())["analytic"] = aero::kAnalyticModelRevision;
-  const int64_t id = pool.Register(
-      hello, "peer",
-      [&](const v1::CoordinatorMessage& m) {
-        if (m.has_assignment()) {
-          std::lock_guard lock(mu);
-          attempts.push_back(m.assignment().attempt());
-          cv.notify_all();
-        }
-        return true;
-      },
-      [] {});
+  RecordingWorker only;
+  only.Connect(pool, "only");
   Outcome out;
+  AttemptLatch ended;
   EvalTask task = Task("JOB-1", "analytic", &out);
   task.deadline = std::chrono::milliseconds(200);
+  ended.Watch(task);
   pool.Submit(std::move(task));
-  {
-    std::unique_lock lock(mu);
-    ASSERT_TRUE(cv.wait_for(lock, std::chrono::seconds(30), [&] { return attempts.size() >= 2; }));
-    EXPECT_EQ(attempts[0], 1);
-    EXPECT_EQ(attempts[1], 2);
-  }
-  v1::EvaluationResult late;
-  late.set_evaluation_id("JOB-1");
-  late.set_ok(false);
-  late.set_error("cancelled");
-  late.set_attempt(1);
-  pool.OnResult(id, late);
-  EXPECT_FALSE(out.result.has_value());  // not the second attempt's result
-  v1::EvaluationResult done;
-  done.set_evaluation_id("JOB-1");
-  done.set_ok(true);
-  done.set_attempt(2);
-  pool.OnResult(id, done);
+  ASSERT_TRUE(ended.WaitFor(1));
+  EXPECT_EQ(ended.outcomes[0], "deadline");
+  std::optional<v1::WorkerInfo> info = Find(pool, "only");
+  ASSERT_TRUE(info.has_value());
+  EXPECT_TRUE(info->quarantined());
+  EXPECT_THAT(info->quarantine_reason(), HasSubstr("missed the deadline of JOB-1"));
+  EXPECT_EQ(only.Count(), 1u);  // quarantined: not sent the retry
+
+  pool.OnResult(only.id, Result("JOB-1", 1, false));  // the late answer
+  EXPECT_FALSE(out.result.has_value());               // not the second attempt's result
+  EXPECT_FALSE(Find(pool, "only")->quarantined());
+  ASSERT_EQ(only.Count(), 2u);
+  EXPECT_EQ(only.received[1].second, 2);
+  pool.OnResult(only.id, Result("JOB-1", 2, true));
   ASSERT_TRUE(out.result.has_value());
   EXPECT_TRUE(out.result->ok()) << out.result->status();
+}
+
+// A retry after a deadline goes to the worker that has not had the
+// evaluation, not back to the one that missed it (a stopped or hung worker
+// would otherwise take every attempt while a healthy one sits idle).
+TEST(WorkerPoolTest, ARetryAfterADeadlineGoesToAnotherWorker) {
+  WorkerPoolOptions options;
+  options.monitor_period = std::chrono::milliseconds(10);
+  WorkerPool pool(options);
+  RecordingWorker hung, healthy;
+  hung.Connect(pool, "hung");
+  Outcome out;
+  AttemptLatch ended;
+  EvalTask task = Task("JOB-1", "analytic", &out);
+  task.deadline = std::chrono::milliseconds(100);
+  ended.Watch(task);
+  pool.Submit(std::move(task));
+  ASSERT_EQ(hung.Count(), 1u);
+  healthy.Connect(pool, "healthy");  // idle while the hung one has the evaluation
+  ASSERT_TRUE(ended.WaitFor(1));
+  {
+    std::unique_lock lock(healthy.mu);
+    ASSERT_TRUE(healthy.cv.wait_for(lock, std::chrono::seconds(30),
+                                    [&] { return !healthy.received.empty(); }));
+    EXPECT_EQ(healthy.received[0], std::make_pair(std::string("JOB-1"), 2));
+  }
+  EXPECT_EQ(hung.Count(), 1u);
+  pool.OnResult(healthy.id, Result("JOB-1", 2, true));
+  ASSERT_TRUE(out.result.has_value());
+  EXPECT_TRUE(out.result->ok()) << out.result->status();
+  EXPECT_EQ(out.worker, "healthy");
+}
+
+// A failed attempt (not final) is also tried on another idle worker first.
+TEST(WorkerPoolTest, AFailedAttemptIsRetriedOnAnotherIdleWorkerFirst) {
+  WorkerPool pool;
+  RecordingWorker first, second;
+  first.Connect(pool, "first");
+  second.Connect(pool, "second");
+  Outcome out;
+  pool.Submit(Task("JOB-1", "analytic", &out));
+  ASSERT_EQ(first.Count(), 1u);  // the lower id is matched first
+  pool.OnResult(first.id, Result("JOB-1", 1, false));
+  EXPECT_EQ(first.Count(), 1u);
+  ASSERT_EQ(second.Count(), 1u);
+  EXPECT_EQ(second.received[0].second, 2);
+  EXPECT_FALSE(Find(pool, "first")->quarantined());  // a failure is an answer
+  // Once every worker has had it, any may take it again.
+  pool.OnResult(second.id, Result("JOB-1", 2, false));
+  EXPECT_EQ(first.Count() + second.Count(), 3u);
 }
 
 TEST(WorkerPoolTest, BuiltInRevisionsAreNumberedFromOneAndUnknownNamesHaveNone) {
