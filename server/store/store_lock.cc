@@ -9,11 +9,16 @@
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/strip.h"
 
 namespace rotortrim::store {
+namespace {
+// A byte no SQLite lock uses (those are at 1 GiB), in every file size.
+constexpr off_t kIdentityLockByte = off_t{1} << 62;
+}  // namespace
 
 absl::StatusOr<StoreLock> StoreLock::Acquire(const std::string& store_path) {
   const std::string path = store_path + ".lock";
@@ -40,6 +45,37 @@ absl::StatusOr<StoreLock> StoreLock::Acquire(const std::string& store_path) {
                      "): the store's filesystem has no file locks; put the store on a "
                      "local disk or a filesystem mounted with locking"));
   }
+  // The lock above is on the path; a symbolic or hard link names the same
+  // database by another path. An open-file-description lock on a byte of the
+  // database file itself (far beyond the bytes SQLite locks) is on its
+  // identity (device and inode), whatever name opened it.
+  const int db_fd = open(store_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (db_fd < 0) {
+    const int err = errno;
+    close(fd);
+    return absl::FailedPreconditionError(
+        absl::StrCat(store_path, ": cannot open the store: ", std::strerror(err)));
+  }
+  struct flock identity {};
+  identity.l_type = F_WRLCK;
+  identity.l_whence = SEEK_SET;
+  identity.l_start = kIdentityLockByte;
+  identity.l_len = 1;
+  if (fcntl(db_fd, F_OFD_SETLK, &identity) != 0) {
+    const int err = errno;
+    close(db_fd);
+    close(fd);
+    if (err == EAGAIN || err == EACCES) {
+      return absl::FailedPreconditionError(absl::StrCat(
+          store_path,
+          ": store in use by another trimd under another name (a symbolic or hard link to the "
+          "same file); stop that one first, or give this trimd another --store"));
+    }
+    return absl::FailedPreconditionError(
+        absl::StrCat(store_path, ": cannot lock (", std::strerror(err),
+                     "): the store's filesystem has no file locks; put the store on a "
+                     "local disk or a filesystem mounted with locking"));
+  }
   char host[256] = {};
   gethostname(host, sizeof host - 1);
   char when[32] = {};
@@ -51,21 +87,25 @@ absl::StatusOr<StoreLock> StoreLock::Acquire(const std::string& store_path) {
   if (ftruncate(fd, 0) != 0 || pwrite(fd, holder.data(), holder.size(), 0) < 0) {
     // The lock holds without the note; only a refused trimd's message is poorer.
   }
-  return StoreLock(fd);
+  return StoreLock(fd, db_fd);
 }
 
 StoreLock& StoreLock::operator=(StoreLock&& other) noexcept {
   if (this != &other) {
-    if (fd_ >= 0) close(fd_);
-    fd_ = other.fd_;
-    other.fd_ = -1;
+    Release();
+    fd_ = std::exchange(other.fd_, -1);
+    db_fd_ = std::exchange(other.db_fd_, -1);
   }
   return *this;
 }
 
-StoreLock::~StoreLock() {
-  if (fd_ >= 0) close(fd_);  // releases the lock
+void StoreLock::Release() {
+  if (db_fd_ >= 0) close(db_fd_);
+  if (fd_ >= 0) close(fd_);
+  fd_ = db_fd_ = -1;
 }
+
+StoreLock::~StoreLock() { Release(); }  // releases the locks
 
 std::string NetworkFilesystemName(long magic) {
   switch (static_cast<unsigned long>(magic) & 0xffffffffUL) {

@@ -1,6 +1,8 @@
 // The one-trimd-per-store lock: an exclusive flock(2) on FILE.lock beside the
-// store FILE, held while the store is open and released by the kernel when
-// the process ends however it ends (kill -9 included). The lock file holds the
+// store FILE and an open-file-description write lock on one byte of FILE
+// itself (so a symbolic or hard link to the same database is refused too),
+// held while the store is open and released by the kernel when the process
+// ends however it ends (kill -9 included). The lock file holds the
 // holder's pid, host and start time, so a second trimd on the same store is
 // refused with who has it. Also classifies the store's filesystem: SQLite's
 // WAL index is shared memory, which network filesystems do not share.
@@ -18,15 +20,19 @@ class StoreLock {
   // another process holds it (naming its pid, host and start) or when the
   // filesystem has no file locks.
   static absl::StatusOr<StoreLock> Acquire(const std::string& store_path);
-  StoreLock(StoreLock&& other) noexcept : fd_(other.fd_) { other.fd_ = -1; }
+  StoreLock(StoreLock&& other) noexcept : fd_(other.fd_), db_fd_(other.db_fd_) {
+    other.fd_ = other.db_fd_ = -1;
+  }
   StoreLock& operator=(StoreLock&& other) noexcept;
   StoreLock(const StoreLock&) = delete;
   StoreLock& operator=(const StoreLock&) = delete;
   ~StoreLock();
 
  private:
-  explicit StoreLock(int fd) : fd_(fd) {}
-  int fd_ = -1;
+  StoreLock(int fd, int db_fd) : fd_(fd), db_fd_(db_fd) {}
+  void Release();
+  int fd_ = -1;     // FILE.lock
+  int db_fd_ = -1;  // FILE (closed after SQLite's connection: see EvaluationStore)
 };
 
 // The kind of filesystem `statfs(2)` reports for f_type `magic`: its name

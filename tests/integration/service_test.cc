@@ -6,6 +6,7 @@
 #include <sqlite3.h>
 #include <stdlib.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <array>
 #include <filesystem>
@@ -183,6 +184,17 @@ TEST_F(ServiceTest, ASecondTrimdOnTheSameStoreIsRefused) {
                          std::to_string(trimd_->pid()) + " on "),
       std::string::npos)
       << second.output;
+  // Also under another name: a symbolic or a hard link to the same file.
+  const std::string symlink = dir_ + "/symlink.sqlite", hardlink = dir_ + "/hardlink.sqlite";
+  ASSERT_EQ(::symlink((dir_ + "/store.sqlite").c_str(), symlink.c_str()), 0);
+  ASSERT_EQ(::link((dir_ + "/store.sqlite").c_str(), hardlink.c_str()), 0);
+  for (const std::string& other : {symlink, hardlink}) {
+    RunResult linked = RunCommand({kTrimd, "--listen", "127.0.0.1:0", "--store", other}, true);
+    EXPECT_EQ(linked.exit_code, 2) << linked.output;
+    EXPECT_NE(linked.output.find(other + ": store in use by another trimd under another name"),
+              std::string::npos)
+        << linked.output;
+  }
   EXPECT_EQ(StopTrimd(), 0);
   // Once it has stopped, the store opens again.
   StartTrimd(0);

@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -257,6 +258,32 @@ TEST_F(StoreTest, ASecondOpenOfTheSameStoreIsRefusedUntilTheFirstCloses) {
   first->reset();
   auto again = EvaluationStore::Open(path_);
   EXPECT_TRUE(again.ok()) << again.status();
+}
+
+// The lock is on the database file's identity, not its name: a symbolic or
+// a hard link to an open store is refused too (two trimds would otherwise
+// resume the same jobs, each with a WAL of its own name).
+TEST_F(StoreTest, ALinkToAnOpenStoreIsRefused) {
+  auto first = EvaluationStore::Open(path_);
+  ASSERT_TRUE(first.ok()) << first.status();
+  const std::string symlink = path_ + "-symlink", hardlink = path_ + "-hardlink";
+  ASSERT_EQ(::symlink(path_.c_str(), symlink.c_str()), 0);
+  ASSERT_EQ(::link(path_.c_str(), hardlink.c_str()), 0);
+  for (const std::string& other : {symlink, hardlink}) {
+    auto second = EvaluationStore::Open(other);
+    ASSERT_FALSE(second.ok()) << other;
+    EXPECT_EQ(second.status().code(), absl::StatusCode::kFailedPrecondition);
+    EXPECT_NE(std::string(second.status().message())
+                  .find(other + ": store in use by another trimd under another name"),
+              std::string::npos)
+        << second.status();
+  }
+  first->reset();
+  auto again = EvaluationStore::Open(hardlink);
+  EXPECT_TRUE(again.ok()) << again.status();
+  std::remove(symlink.c_str());
+  std::remove((symlink + ".lock").c_str());
+  std::remove((hardlink + ".lock").c_str());
 }
 
 TEST(StoreLockTest, NetworkFilesystemsAreToldFromLocalOnes) {
