@@ -56,6 +56,15 @@ absl::Status CheckExternal(const v1::ExternalSettings& x, const std::string& fie
   return absl::OkStatus();
 }
 
+}  // namespace
+
+double DeadlineSeconds(const v1::Layer& layer) {
+  if (layer.deadline_s() > 0) return layer.deadline_s();
+  return layer.model() == "external" ? kDefaultExternalDeadlineS : kDefaultDeadlineS;
+}
+
+namespace {
+
 absl::Status CheckPositive(const std::string& field, double v) {
   if (!std::isfinite(v) || v <= 0) return Bad(field, absl::StrCat("must be > 0 (got ", v, ")"));
   return absl::OkStatus();
@@ -692,8 +701,10 @@ absl::StatusOr<ValidatedRequest> ValidateRequest(const v1::TrimRequest& request)
       return Bad(field + ".external",
                  absl::StrCat("external-solver settings given for the '", ls.model, "' model"));
     }
-    if (!std::isfinite(l.deadline_s()) || l.deadline_s() < 0) {
-      return Bad(field + ".deadline_s", absl::StrCat("must be > 0 (got ", l.deadline_s(), ")"));
+    if (!std::isfinite(l.deadline_s()) || l.deadline_s() < 0 || l.deadline_s() > kMaxDeadlineS) {
+      return Bad(field + ".deadline_s",
+                 absl::StrCat("must be in (0, ", static_cast<int64_t>(kMaxDeadlineS), "] s (got ",
+                              l.deadline_s(), ")"));
     }
     if (ls.model == "actuator") {
       auto o = ActuatorOptionsFromProto(l, field);
@@ -713,9 +724,10 @@ absl::StatusOr<ValidatedRequest> ValidateRequest(const v1::TrimRequest& request)
       return Bad(field + (l.analytic_delay_ms() != 0 ? ".analytic_delay_ms" : ".analytic_error"),
                  absl::StrCat("only for the analytic test model, not '", ls.model, "'"));
     }
-    if (l.analytic_delay_ms() < 0) {
+    if (l.analytic_delay_ms() < 0 || l.analytic_delay_ms() > kMaxAnalyticDelayMs) {
       return Bad(field + ".analytic_delay_ms",
-                 absl::StrCat("must be >= 0 (got ", l.analytic_delay_ms(), ")"));
+                 absl::StrCat("must be in [0, ", kMaxAnalyticDelayMs, "] ms (got ",
+                              l.analytic_delay_ms(), ")"));
     }
     if (ls.model == "unsteady") {
       auto o = UnsteadyOptionsFromProto(l, field);

@@ -54,6 +54,17 @@ struct ValidatedRequest {
 };
 absl::StatusOr<ValidatedRequest> ValidateRequest(const v1::TrimRequest& request);
 
+// Per-evaluation deadline (Layer.deadline_s, case key `deadline`): the
+// default when unset (built-in models; external flow solvers, whose runs take
+// hours) and the largest accepted (30 days).
+inline constexpr double kDefaultDeadlineS = 600.0;
+inline constexpr double kDefaultExternalDeadlineS = 86400.0;
+inline constexpr double kMaxDeadlineS = 30 * 86400.0;
+// The deadline an evaluation of `layer` gets, s.
+double DeadlineSeconds(const v1::Layer& layer);
+// The analytic test model's hold per evaluation (Layer.analytic_delay_ms).
+inline constexpr int kMaxAnalyticDelayMs = 3'600'000;
+
 // Models every worker can evaluate.
 inline constexpr std::array<const char*, 3> kKnownModels = {"actuator", "unsteady", "analytic"};
 

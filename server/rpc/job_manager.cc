@@ -452,12 +452,9 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
   EvalTask task;
   task.job_id = e->job_id();
   task.model = e->model();
-  // Default deadline: 10 minutes for the built-in models, a day for an
-  // external flow solver (a CFD run can take hours).
-  const double default_deadline_s = e->settings().model() == "external" ? 86400.0 : 600.0;
-  const double deadline_s =
-      e->settings().deadline_s() > 0 ? e->settings().deadline_s() : default_deadline_s;
-  task.deadline = std::chrono::milliseconds(static_cast<int64_t>(deadline_s * 1000));
+  // Validated: at most convert::kMaxDeadlineS, so the milliseconds fit.
+  task.deadline = std::chrono::milliseconds(
+      static_cast<int64_t>(convert::DeadlineSeconds(e->settings()) * 1000));
   v1::Assignment& a = task.assignment;
   a.set_evaluation_id(e->id());
   *a.mutable_case_() = state->job.request().case_();

@@ -1,5 +1,6 @@
 #include "server/rpc/trim_service.h"
 
+#include <cmath>
 #include <mutex>
 
 #include "absl/strings/str_cat.h"
@@ -8,6 +9,20 @@
 
 namespace rotortrim::server {
 namespace {
+
+// Request bounds: a page of rows, and how long ListWorkers may wait for how
+// many workers.
+constexpr int kMaxPageSize = 10'000;
+constexpr int kMaxWaitForWorkers = 100'000;
+constexpr double kMaxWaitTimeoutS = 3600;
+
+absl::Status CheckPageSize(int page_size) {
+  if (page_size < 0 || page_size > kMaxPageSize) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("page_size: must be in [0, ", kMaxPageSize, "] (got ", page_size, ")"));
+  }
+  return absl::OkStatus();
+}
 
 // A worker stream refused at its start (the access check failed).
 class RefusedSession final
@@ -61,7 +76,7 @@ grpc::Status TrimService::CancelTrim(grpc::ServerContext* ctx, const v1::CancelT
 grpc::Status TrimService::ListTrims(grpc::ServerContext* ctx, const v1::ListTrimsRequest* req,
                                     v1::ListTrimsResponse* resp) {
   if (grpc::Status a = access_.Check(*ctx); !a.ok()) return a;
-  if (req->page_size() < 0) return ToGrpc(absl::InvalidArgumentError("page_size: negative"));
+  if (absl::Status s = CheckPageSize(req->page_size()); !s.ok()) return ToGrpc(s);
   absl::StatusOr<store::JobPage> page =
       store_->ListJobs(req->page_size(), req->page_token(), req->status());
   if (!page.ok()) return ToGrpc(page.status());
@@ -86,7 +101,7 @@ grpc::Status TrimService::QueryEvaluations(grpc::ServerContext* ctx,
                                            const v1::QueryEvaluationsRequest* req,
                                            v1::QueryEvaluationsResponse* resp) {
   if (grpc::Status a = access_.Check(*ctx); !a.ok()) return a;
-  if (req->page_size() < 0) return ToGrpc(absl::InvalidArgumentError("page_size: negative"));
+  if (absl::Status s = CheckPageSize(req->page_size()); !s.ok()) return ToGrpc(s);
   store::EvaluationFilter f{req->job_id(), req->status(), req->model()};
   absl::StatusOr<store::EvaluationPage> page =
       store_->QueryEvaluations(f, req->page_size(), req->page_token());
@@ -99,6 +114,16 @@ grpc::Status TrimService::QueryEvaluations(grpc::ServerContext* ctx,
 grpc::Status TrimService::ListWorkers(grpc::ServerContext* ctx, const v1::ListWorkersRequest* req,
                                       v1::ListWorkersResponse* resp) {
   if (grpc::Status a = access_.Check(*ctx); !a.ok()) return a;
+  if (req->wait_for() < 0 || req->wait_for() > kMaxWaitForWorkers) {
+    return ToGrpc(absl::InvalidArgumentError(absl::StrCat(
+        "wait_for: must be in [0, ", kMaxWaitForWorkers, "] (got ", req->wait_for(), ")")));
+  }
+  if (!std::isfinite(req->wait_timeout_s()) || req->wait_timeout_s() < 0 ||
+      req->wait_timeout_s() > kMaxWaitTimeoutS) {
+    return ToGrpc(
+        absl::InvalidArgumentError(absl::StrCat("wait_timeout_s: must be in [0, ", kMaxWaitTimeoutS,
+                                                "] s (got ", req->wait_timeout_s(), ")")));
+  }
   if (req->wait_for() > 0) {
     const double t = req->wait_timeout_s() > 0 ? req->wait_timeout_s() : 60.0;
     if (!pool_->WaitForWorkers(req->wait_for(),

@@ -457,7 +457,10 @@ TEST(ValidateRequest, RejectsBadLayerSettingsNamingTheField) {
        "layers[0].unsteady: unsteady settings given for the 'external' model"},
       {[](v1::Layer* l) { l->mutable_external()->set_solver("cfd"); },
        "layers[0].external: external-solver settings given for the 'analytic' model"},
-      {[](v1::Layer* l) { l->set_deadline_s(-1); }, "layers[0].deadline_s: must be > 0 (got -1)"},
+      {[](v1::Layer* l) { l->set_deadline_s(-1); },
+       "layers[0].deadline_s: must be in (0, 2592000] s (got -1)"},
+      {[](v1::Layer* l) { l->set_deadline_s(1e300); },
+       "layers[0].deadline_s: must be in (0, 2592000] s (got 1e+300)"},
       {[](v1::Layer* l) { l->set_model("vortex"); },
        "layers[0].model: unknown model 'vortex' (known: actuator, unsteady, external, analytic)"},
       {[](v1::Layer* l) { l->set_wake("developing"); },
@@ -483,7 +486,7 @@ TEST(ValidateRequest, RejectsBadLayerSettingsNamingTheField) {
        },
        "layers[0].tip_loss: only for the actuator model, not 'unsteady'"},
       {[](v1::Layer* l) { l->set_analytic_delay_ms(-5); },
-       "layers[0].analytic_delay_ms: must be >= 0 (got -5)"},
+       "layers[0].analytic_delay_ms: must be in [0, 3600000] ms (got -5)"},
       {[](v1::Layer* l) {
          l->set_model("actuator");
          l->set_analytic_error("boom");

@@ -446,6 +446,63 @@ TEST_F(FaultTest, HungWorkerIsQuarantinedAndTheRetryGoesToAHealthyOne) {
   SignalTree(workers_.at("hung")->pid(), SIGCONT);
 }
 
+// Durations and counts are range-checked before any work: a deadline of
+// 1e300 s once overflowed to a negative time and failed every attempt at
+// once; a wait of 1e300 s for workers, or a page of 2^31 - 1 rows, overflowed
+// too.
+TEST_F(FaultTest, DurationsAndCountsOutOfRangeAreRefusedNamingTheField) {
+  StartTrimd();
+  for (double deadline : {1e300, 3e6, -1.0}) {
+    v1::TrimRequest req = AnalyticJob(0);
+    req.mutable_layers(0)->set_deadline_s(deadline);
+    grpc::ClientContext ctx;
+    v1::SubmitTrimResponse resp;
+    const grpc::Status s = stub_->SubmitTrim(&ctx, req, &resp);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << deadline;
+    EXPECT_NE(s.error_message().find("layers[0].deadline_s: must be in (0, 2592000] s"),
+              std::string::npos)
+        << s.error_message();
+  }
+  {
+    v1::TrimRequest req = AnalyticJob(0);
+    req.mutable_layers(0)->set_analytic_delay_ms(2'000'000'000);
+    grpc::ClientContext ctx;
+    v1::SubmitTrimResponse resp;
+    const grpc::Status s = stub_->SubmitTrim(&ctx, req, &resp);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_NE(s.error_message().find("analytic_delay_ms: must be in [0, 3600000] ms"),
+              std::string::npos)
+        << s.error_message();
+  }
+  {
+    grpc::ClientContext ctx;
+    v1::ListWorkersRequest req;
+    req.set_wait_for(1);
+    req.set_wait_timeout_s(1e300);
+    v1::ListWorkersResponse resp;
+    const grpc::Status s = stub_->ListWorkers(&ctx, req, &resp);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_NE(s.error_message().find("wait_timeout_s: must be in [0, 3600] s"), std::string::npos)
+        << s.error_message();
+  }
+  {
+    grpc::ClientContext ctx;
+    v1::QueryEvaluationsRequest req;
+    req.set_page_size(2147483647);
+    v1::QueryEvaluationsResponse resp;
+    const grpc::Status s = stub_->QueryEvaluations(&ctx, req, &resp);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_NE(s.error_message().find("page_size: must be in [0, 10000]"), std::string::npos)
+        << s.error_message();
+  }
+  // A deadline inside the range still runs.
+  StartWorker("w");
+  WaitWorkers(1);
+  v1::TrimRequest ok = AnalyticJob(0);
+  ok.mutable_layers(0)->set_deadline_s(2592000);
+  EXPECT_EQ(Watch(Submit(ok)).status(), v1::JOB_STATUS_CONVERGED);
+}
+
 // A worker that answers with an error: the attempt is recorded with the
 // worker's message and the evaluation is dispatched again, up to 3 attempts;
 // when every attempt fails the job fails with that message.
