@@ -4,14 +4,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
 #include "tests/aero/test_cases.h"
 #include "worker/aero/airfoil.h"
 
@@ -253,13 +257,15 @@ TEST(C81Airfoil, RejectsMalformedFiles) {
   // Truncated after the CL table (header, Mach row and 7 angle rows).
   std::size_t end = 0;
   for (int line = 0; line < 9; ++line) end = good.find('\n', end) + 1;
-  expect_error(good.substr(0, end), "CD table: file ends");
+  expect_error(good.substr(0, end), "CD Mach count 2 needs 9 lines after the header");
   // Mach numbers not increasing.
-  expect_error(Header("X", {2, 7, 2, 7, 2, 7}) + Table({0.5, 0.5}, kAlphas, LiftOf),
+  expect_error(Header("X", {2, 7, 2, 7, 2, 7}) + Table({0.5, 0.5}, kAlphas, LiftOf) +
+                   Table({0.5, 0.5}, kAlphas, DragOf) + Table({0.5, 0.5}, kAlphas, MomentOf),
                "strictly increasing");
   // Angles not spanning -180..180.
   const std::vector<double> short_alphas = {-10, 0, 10};
-  expect_error(Header("X", {1, 3, 1, 3, 1, 3}) + Table({0.0}, short_alphas, LiftOf),
+  expect_error(Header("X", {1, 3, 1, 3, 1, 3}) + Table({0.0}, short_alphas, LiftOf) +
+                   Table({0.0}, short_alphas, DragOf) + Table({0.0}, short_alphas, MomentOf),
                "must span -180..180");
   // A non-numeric field.
   std::string corrupt = good;
@@ -273,7 +279,10 @@ TEST(C81Airfoil, ErrorsGiveFileAndLine) {
   std::string truncated = good.substr(0, good.rfind('\n', good.size() - 2) + 1);
   absl::StatusOr<C81Airfoil> a = C81Airfoil::Parse(truncated, "t.c81");
   ASSERT_FALSE(a.ok());
-  EXPECT_EQ(a.status().message(), "t.c81:24: CM table: file ends before angle row 7");
+  EXPECT_EQ(a.status().message(),
+            "t.c81:1: CM angle count 7 (with CM Mach count 2) needs 24 lines after the header, "
+            "the file holds only 23 (it ends at line 24): the header counts must match the "
+            "tables present");
   // Angles not increasing: swap two rows of the CL table (lines 4 and 5).
   std::vector<std::string> lines;
   std::size_t b = 0;
@@ -289,6 +298,123 @@ TEST(C81Airfoil, ErrorsGiveFileAndLine) {
   ASSERT_FALSE(a.ok());
   EXPECT_EQ(a.status().message(),
             "s.c81:5: CL table: angles must be strictly increasing (-90 after -10)");
+}
+
+// Header counts are checked against the documented maximum table size and
+// against the numbers the file actually holds before anything is allocated:
+// a 28-byte file asking for 2^31 angle rows is an error, not a bad_alloc.
+TEST(C81Airfoil, RejectsHeaderCountsBeyondTheFile) {
+  const auto expect_error = [](const std::string& text, const std::string& fragment) {
+    absl::StatusOr<C81Airfoil> a = C81Airfoil::Parse(text, "big.c81");
+    ASSERT_FALSE(a.ok()) << text;
+    EXPECT_EQ(a.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_EQ(a.status().message().rfind("big.c81:1: ", 0), 0u) << a.status();
+    EXPECT_NE(a.status().message().find(fragment), std::string::npos) << a.status();
+  };
+  // The file.
+  expect_error("X 2 2000000000 1 2 1 2\n0 1\n", "CL table size 2 x 2000000000");
+  // 99 Mach numbers present, then 2^31 - 1 angle rows asked for: 1.7 TB.
+  std::string machs;
+  for (int k = 0; k < 99; ++k) machs += absl::StrCat(k * 0.01, " ");
+  expect_error("X 99 2147483647 1 2 1 2\n" + machs + "\n", "exceeds the maximum");
+  expect_error("X 99 10000 1 2 1 2\n" + machs + "\n", "the file holds only");
+  expect_error("X 1 2 1 2 1 200000\n0 -180 0 180 0 0 -180 0 180 0 0\n", "CM angle count 200000");
+  // Fixed format: 2-digit counts, still more rows than lines.
+  expect_error(Header("X", {99, 99, 99, 99, 99, 99}) + "        0.000\n", "the file holds only");
+}
+
+// Fuzz-style: many truncated and mutated variants of the shipped table and
+// crafted headers. Each must come back as a Status or an airfoil (whose
+// lookups then run), never throw or abort. Deterministic (fixed LCG seed).
+TEST(C81Airfoil, MutatedAndTruncatedFilesNeverAbort) {
+  std::ifstream in(std::string(ROTORTRIM_SOURCE_DIR) + "/cases/airfoils/naca0012.c81",
+                   std::ios::binary);
+  ASSERT_TRUE(in);
+  const std::string good((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(good.size(), 1000u);
+  const std::size_t header_end = good.find('\n');
+  const std::string body = good.substr(header_end);
+
+  std::vector<std::string> variants;
+  // Truncations: every byte of the first lines, then every 37th byte.
+  for (std::size_t n = 0; n < good.size(); n += n < 400 ? 1 : 37) {
+    variants.push_back(good.substr(0, n));
+  }
+  // Crafted headers, fixed (columns 31-42) and free format, on the real body.
+  const std::vector<std::string> counts = {
+      "2000000000", "2147483647",           "2147483648", "-1", "0",   "-2147483648", "1e9", "abc",
+      "0x10",       "99999999999999999999", "",           "+5", "1.5", "2",           "11",  "99"};
+  for (const std::string& c : counts) {
+    for (int slot = 0; slot < 6; ++slot) {
+      std::string free = "NACA";
+      for (int k = 0; k < 6; ++k) free += " " + (k == slot ? c : std::string(k % 2 ? "59" : "11"));
+      variants.push_back(free + body);
+      variants.push_back(free + "\n0 1\n");
+      std::string fixed = good.substr(0, header_end);
+      if (c.size() <= 2) {
+        fixed.replace(30 + 2 * slot, 2, std::string(2 - c.size(), ' ') + c);
+        variants.push_back(fixed + body);
+      }
+    }
+  }
+  variants.push_back("X 2 2000000000 1 2 1 2");
+  variants.push_back("X 2 2000000000 1 2 1 2\n");
+  variants.push_back("\n\n\n");
+  variants.push_back(std::string(1, '\0'));
+  variants.push_back(std::string(200, '9'));
+  // Byte mutations of the whole file.
+  const std::string alphabet =
+      std::string("0123456789 -+.eEx\n\t\r\xff", 23) + std::string(1, '\0');
+  std::uint64_t state = 0x2545F4914F6CDD1DULL;
+  const auto next = [&state] {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<std::size_t>(state >> 33);
+  };
+  for (int trial = 0; trial < 1500; ++trial) {
+    std::string m = good;
+    const int edits = 1 + static_cast<int>(next() % 4);
+    for (int e = 0; e < edits; ++e) {
+      const std::size_t at = (trial % 3 == 0 ? next() % (header_end + 1) : next()) % m.size();
+      switch (next() % 4) {
+        case 0:
+          m[at] = alphabet[next() % alphabet.size()];
+          break;
+        case 1:
+          m.erase(at, 1 + next() % 16);
+          break;
+        case 2:
+          m.insert(at, m.substr(next() % m.size(), 1 + next() % 80));
+          break;
+        default:
+          m = m.substr(0, at);
+          break;
+      }
+      if (m.empty()) break;
+    }
+    variants.push_back(m);
+  }
+
+  int ok = 0, errors = 0;
+  for (std::size_t v = 0; v < variants.size(); ++v) {
+    try {
+      const absl::StatusOr<C81Airfoil> a = C81Airfoil::Parse(variants[v], "fuzz.c81");
+      if (a.ok()) {
+        ++ok;
+        for (double alpha : {-3.0, -0.1, 0.0, 0.2, 3.1}) {
+          for (double mach : {-1.0, 0.0, 0.45, 0.9, 5.0}) (void)a->At(alpha, mach);
+        }
+      } else {
+        ++errors;
+        EXPECT_EQ(a.status().code(), absl::StatusCode::kInvalidArgument) << "variant " << v;
+        EXPECT_EQ(a.status().message().rfind("fuzz.c81:", 0), 0u)
+            << "variant " << v << ": " << a.status();
+      }
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "variant " << v << " threw " << e.what();
+    }
+  }
+  EXPECT_GT(ok, 0);
+  EXPECT_GT(errors, 1000);
 }
 
 // Seven-column fields may run together: "-1.1610-1.1610" is two numbers.
@@ -322,17 +448,23 @@ TEST(C81Airfoil, ReadsFreeFormat) {
   EXPECT_NEAR(a->At(0.0, 0.25).cl, 0.1, 1e-12);
   EXPECT_NEAR(a->At(0.0, 0.7).cd, 0.01, 1e-12);
   EXPECT_TRUE(a->At(0.0, 0.7).mach_clamped);
-  absl::StatusOr<C81Airfoil> bad = C81Airfoil::Parse("X 2 3 1 3 1 3\n0.5 0.2\n", "f.c81");
+  absl::StatusOr<C81Airfoil> bad = C81Airfoil::Parse(
+      "X 2 3 1 3 1 3\n0.5 0.2\n-180 0 0\n0 0 0\n180 0 0\n0 -180 0 0 0 180 0\n0 -180 0 0 0 180 0\n",
+      "f.c81");
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(
       bad.status().message(),
       "f.c81:2: CL table: Mach numbers must be strictly increasing (value 2 is 0.2 after 0.5)");
-  bad = C81Airfoil::Parse("X 1 3 1 3 1 3\n0\n-180 0\n0 zz\n", "g.c81");
+  bad = C81Airfoil::Parse(
+      "X 1 3 1 3 1 3\n0\n-180 0\n0 zz\n180 0\n0 -180 0 0 0 180 0\n0 -180 0 0 0 180 0\n", "g.c81");
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.status().message(), "g.c81:4: CL table: angle row 2 value 1 is not a number: 'zz'");
   bad = C81Airfoil::Parse("X 1 3 1 3 1 3\n0\n-180 0\n0 0\n", "h.c81");
   ASSERT_FALSE(bad.ok());
-  EXPECT_EQ(bad.status().message(), "h.c81:4: CL table: file ends before the angle of angle row 3");
+  EXPECT_EQ(bad.status().message(),
+            "h.c81:1: CL angle count 3 (with CL Mach count 1) needs 7 numbers after the header, "
+            "the file holds only 5 (it ends at line 4): the header counts must match the tables "
+            "present");
 }
 
 // The fast lookups (uniform resampling for the builtin table, bucket index

@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <fstream>
 #include <iterator>
 #include <numbers>
@@ -124,6 +125,8 @@ class C81Reader {
                      absl::StrCat(kCountNames[k + 1], " must be >= 2 (got ", counts[k + 1], ")"));
       }
     }
+    s = CheckCountsAgainstInput(counts);
+    if (!s.ok()) return s;
     s = ReadTable("CL", counts[0], counts[1], cl);
     if (s.ok()) s = ReadTable("CD", counts[2], counts[3], cd);
     if (s.ok()) s = ReadTable("CM", counts[4], counts[5], cm);
@@ -131,6 +134,48 @@ class C81Reader {
   }
 
  private:
+  // Before anything is allocated from them: each table's size within
+  // kMaxC81TableValues, and the file long enough for every table (free
+  // format: one token per number; fixed format: ceil(Mach count / 9) lines
+  // for the Mach row and for each angle row).
+  absl::Status CheckCountsAgainstInput(const int counts[6]) const {
+    static constexpr const char* kTables[3] = {"CL", "CD", "CM"};
+    std::uint64_t available = 0;
+    if (fixed_) {
+      available = lines_.size() - 1;
+    } else {
+      for (std::size_t k = 1; k < lines_.size(); ++k) available += Tokens(lines_[k]).size();
+    }
+    std::uint64_t needed = 0;
+    for (int t = 0; t < 3; ++t) {
+      const auto n_mach = static_cast<std::uint64_t>(counts[2 * t]);
+      const auto n_alpha = static_cast<std::uint64_t>(counts[2 * t + 1]);
+      if (n_mach * n_alpha > static_cast<std::uint64_t>(kMaxC81TableValues)) {
+        return Error(0, absl::StrCat(kTables[t], " table size ", n_mach, " x ", n_alpha,
+                                     " (Mach count x angle count) exceeds the maximum of ",
+                                     kMaxC81TableValues, " values"));
+      }
+      const std::uint64_t per_row =
+          fixed_ ? (n_mach + kC81ValuesPerLine - 1) / kC81ValuesPerLine : n_mach + 1;
+      const std::uint64_t mach_row = fixed_ ? per_row : n_mach;
+      const char* unit = fixed_ ? "lines" : "numbers";
+      const auto too_short = [&](const std::string& count) {
+        return Error(0, absl::StrCat(count, " needs ", needed, " ", unit,
+                                     " after the header, the file holds only ", available,
+                                     " (it ends at line ", lines_.size(),
+                                     "): the header counts must match the tables present"));
+      };
+      needed += mach_row;
+      if (needed > available) return too_short(absl::StrCat(kCountNames[2 * t], " ", n_mach));
+      needed += n_alpha * per_row;
+      if (needed > available) {
+        return too_short(absl::StrCat(kCountNames[2 * t + 1], " ", n_alpha, " (with ",
+                                      kCountNames[2 * t], " ", n_mach, ")"));
+      }
+    }
+    return absl::OkStatus();
+  }
+
   absl::Status ReadHeader(std::string* name, int counts[6]) {
     const absl::string_view header = lines_[0];
     // Fixed layout: six I2 counts in columns 31-42 and nothing after them.

@@ -83,6 +83,13 @@ struct C81Table {
 //    order separated by white space, line breaks anywhere.
 // The layout is chosen by the header: fixed when columns 31-42 hold six I2
 // counts and nothing follows them. Errors are "FILE:LINE: message".
+// The largest C81 table a file may declare: Mach count x angle count of each
+// of CL, CD and CM at most this many values (8 MB of doubles). Larger
+// header counts, or counts that ask for more numbers (free format) or lines
+// (fixed format) than the file holds, are rejected before anything is
+// allocated.
+inline constexpr int kMaxC81TableValues = 1 << 20;
+
 class C81Airfoil final : public Airfoil {
  public:
   // Parses C81 text; `source` names the file in error messages.
