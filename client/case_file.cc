@@ -13,7 +13,9 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <tuple>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -74,6 +76,53 @@ std::string Describe(const YAML::Node& n) {
       break;
   }
   return "an undefined value";
+}
+
+constexpr const char* kYamlIntTag = "tag:yaml.org,2002:int";
+constexpr const char* kYamlFloatTag = "tag:yaml.org,2002:float";
+
+// "!!str" for "tag:yaml.org,2002:str"; other tags as written.
+std::string ShortTag(const std::string& tag) {
+  constexpr const char* kPrefix = "tag:yaml.org,2002:";
+  return tag.rfind(kPrefix, 0) == 0 ? absl::StrCat("!!", tag.substr(std::strlen(kPrefix))) : tag;
+}
+
+// YAML's spellings of infinity and not-a-number (rejected as not finite).
+bool IsInfOrNan(std::string s) {
+  if (!s.empty() && (s[0] == '+' || s[0] == '-')) s.erase(0, 1);
+  for (const char* w : {".inf", ".Inf", ".INF", ".nan", ".NaN", ".NAN"}) {
+    if (s == w) return true;
+  }
+  return false;
+}
+
+// A decimal number: [+-] digits (no leading zero unless the digit is the
+// only one), and unless `integer` an optional fraction and exponent
+// ("1", "-0.5", ".5", "3.", "1.2e-3").
+bool IsDecimal(const std::string& s, bool integer) {
+  size_t k = 0;
+  if (k < s.size() && (s[k] == '+' || s[k] == '-')) ++k;
+  const auto digits = [&] {
+    const size_t start = k;
+    while (k < s.size() && std::isdigit(static_cast<unsigned char>(s[k]))) ++k;
+    return k - start;
+  };
+  const size_t int_start = k;
+  const size_t int_digits = digits();
+  if (int_digits > 1 && s[int_start] == '0') return false;
+  if (integer) return int_digits > 0 && k == s.size();
+  size_t frac_digits = 0;
+  if (k < s.size() && s[k] == '.') {
+    ++k;
+    frac_digits = digits();
+  }
+  if (int_digits + frac_digits == 0) return false;
+  if (k < s.size() && (s[k] == 'e' || s[k] == 'E')) {
+    ++k;
+    if (k < s.size() && (s[k] == '+' || s[k] == '-')) ++k;
+    if (digits() == 0) return false;
+  }
+  return k == s.size();
 }
 
 struct Entry {
@@ -155,6 +204,9 @@ class Parser {
     return m.is_null() ? 1 : m.line + 1;
   }
 
+  // Fails unless `n` is a plain decimal scalar (no tag but !!int, and for
+  // a number !!float; no 0x / 0o / 0b forms, no leading zeros).
+  void CheckNumberForm(const YAML::Node& n, const std::string& path, bool integer) const;
   double Number(const YAML::Node& n, const std::string& path);
   int Integer(const YAML::Node& n, const std::string& path);
   bool Bool(const YAML::Node& n, const std::string& path);
@@ -206,6 +258,9 @@ MapView Parser::AnyMap(const YAML::Node& node, const std::string& path) {
          absl::StrCat("expected a map, got ", Describe(node)));
   }
   std::vector<std::pair<std::string, Entry>> entries;
+  // Key -> its index in `entries`: one hash lookup per key, so a map of n
+  // keys is checked in O(n) (a scan of the earlier keys was O(n^2)).
+  std::unordered_map<std::string, size_t> seen;
   for (auto it = node.begin(); it != node.end(); ++it) {
     const YAML::Node key = it->first;
     if (!key.IsScalar()) {
@@ -213,11 +268,11 @@ MapView Parser::AnyMap(const YAML::Node& node, const std::string& path) {
            absl::StrCat("expected a name as key, got ", Describe(key)));
     }
     const std::string name = key.Scalar();
-    for (const auto& [k, e] : entries) {
-      if (k == name) {
-        Fail(key, Join(path, name),
-             absl::StrCat("duplicate key (first given on line ", Line(e.key), ")"));
-      }
+    const auto [first, inserted] = seen.emplace(name, entries.size());
+    if (!inserted) {
+      Fail(key, Join(path, name),
+           absl::StrCat("duplicate key (first given on line ",
+                        Line(entries[first->second].second.key), ")"));
     }
     if (it->second.IsNull()) null_values_.push_back(Entry{key, it->second});
     entries.push_back({name, Entry{key, it->second}});
@@ -236,9 +291,35 @@ MapView Parser::Map(const YAML::Node& node, const std::string& path,
   return view;
 }
 
+void Parser::CheckNumberForm(const YAML::Node& n, const std::string& path, bool integer) const {
+  const char* what = integer ? "an integer" : "a number";
+  if (!n.IsScalar()) Fail(n, path, absl::StrCat("expected ", what, ", got ", Describe(n)));
+  // A quoted scalar (tag "!") is a string even if it looks like a number.
+  if (n.Tag() == "!") Fail(n, path, absl::StrCat("expected ", what, ", got ", Describe(n)));
+  const std::string& tag = n.Tag();
+  const bool untagged = tag.empty() || tag == "?";
+  if (!untagged && tag != kYamlIntTag && (integer || tag != kYamlFloatTag)) {
+    Fail(n, path,
+         absl::StrCat("expected ", what, ", got ", Describe(n), " with tag ", ShortTag(tag),
+                      " (a number may carry no tag other than ",
+                      integer ? "!!int" : "!!int or !!float", ")"));
+  }
+  // Words ("two") and decimals where an integer is expected ("40.5") get
+  // the plain "expected an integer / a number" of the callers.
+  const std::string& text = n.Scalar();
+  const size_t sign = !text.empty() && (text[0] == '+' || text[0] == '-') ? 1 : 0;
+  const bool numeric_start =
+      sign < text.size() && std::isdigit(static_cast<unsigned char>(text[sign]));
+  if (numeric_start && !IsDecimal(text, integer) && !(integer && IsDecimal(text, false))) {
+    Fail(n, path,
+         absl::StrCat("expected a decimal ", integer ? "integer" : "number", ", got ", Describe(n),
+                      " (hexadecimal, octal and binary forms and leading zeros are not accepted)"));
+  }
+}
+
 double Parser::Number(const YAML::Node& n, const std::string& path) {
   double v = 0;
-  // A quoted scalar (tag "!") is a string even if it looks like a number.
+  if (!IsInfOrNan(n.IsScalar() ? n.Scalar() : std::string())) CheckNumberForm(n, path, false);
   if (!n.IsScalar() || n.Tag() == "!" || !YAML::convert<double>::decode(n, v)) {
     Fail(n, path, absl::StrCat("expected a number, got ", Describe(n)));
   }
@@ -248,7 +329,8 @@ double Parser::Number(const YAML::Node& n, const std::string& path) {
 
 int Parser::Integer(const YAML::Node& n, const std::string& path) {
   int v = 0;
-  if (!n.IsScalar() || n.Tag() == "!" || !YAML::convert<int>::decode(n, v)) {
+  CheckNumberForm(n, path, true);
+  if (!YAML::convert<int>::decode(n, v)) {
     Fail(n, path, absl::StrCat("expected an integer, got ", Describe(n)));
   }
   return v;

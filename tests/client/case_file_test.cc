@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -434,6 +435,97 @@ TEST(ParseCaseText, C81PathsResolveAgainstTheCaseDirectory) {
   ASSERT_TRUE(r.ok()) << r.status();
   EXPECT_EQ(r->case_().rotors(0).airfoil().c81_path(),
             (std::filesystem::current_path() / "rel/sc1095.c81").lexically_normal().string());
+}
+
+// A map with 50k keys: the duplicate at the end is still found, with the
+// line of its first occurrence (detection is a hash lookup per key, not a
+// scan of the keys before it; timing is measured by hand, not asserted).
+TEST(ParseCaseText, DuplicateKeyFoundInAMapOfFiftyThousandKeys) {
+  std::string controls = "  main.shaft:   {value: 0.0, frozen: true}\n";  // line 20
+  for (int k = 0; k < 50000; ++k) {
+    controls += "  x" + std::to_string(k) + ".theta0: {init: 0}\n";  // lines 21..50020
+  }
+  controls += "  x7.theta0: {init: 1}\n";  // line 50021; x7 is on line 28
+  const std::string text = With("  main.shaft:   {value: 0.0, frozen: true}\n", controls);
+  absl::StatusOr<v1::TrimRequest> r = ParseCaseText(text, kFile);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().message(),
+            "cases/test.yaml:50021: controls.x7.theta0: duplicate key (first given on line 28)");
+}
+
+// Numbers are plain decimal scalars: an explicit tag other than the standard
+// !!int / !!float, and hexadecimal, octal or binary forms (or leading zeros,
+// octal in YAML 1.1) are rejected with FILE:LINE, the key and the rule.
+TEST(ParseCaseText, TaggedAndNonDecimalNumbersAreRejected) {
+  struct Case {
+    std::string from, to, message;
+  };
+  const std::string f = "cases/test.yaml:";
+  const std::vector<Case> cases = {
+      {"    blades: 2\n", "    blades: !!str 2\n",
+       f + "6: rotors[0].blades: expected an integer, got '2' with tag !!str (a number may "
+           "carry no tag other than !!int)"},
+      {"    blades: 2\n", "    blades: !custom 2\n",
+       f + "6: rotors[0].blades: expected an integer, got '2' with tag !custom (a number may "
+           "carry no tag other than !!int)"},
+      {"    blades: 2\n", "    blades: !!float 2\n",
+       f + "6: rotors[0].blades: expected an integer, got '2' with tag !!float (a number may "
+           "carry no tag other than !!int)"},
+      {"    blades: 2\n", "    blades: 0x2\n",
+       f + "6: rotors[0].blades: expected a decimal integer, got '0x2' (hexadecimal, octal and "
+           "binary forms and leading zeros are not accepted)"},
+      {"    blades: 2\n", "    blades: 0o2\n",
+       f + "6: rotors[0].blades: expected a decimal integer, got '0o2' (hexadecimal, octal and "
+           "binary forms and leading zeros are not accepted)"},
+      {"    blades: 2\n", "    blades: 02\n",
+       f + "6: rotors[0].blades: expected a decimal integer, got '02' (hexadecimal, octal and "
+           "binary forms and leading zeros are not accepted)"},
+      {"    radius: 1.143\n", "    radius: !!str 2\n",
+       f + "7: rotors[0].radius: expected a number, got '2' with tag !!str (a number may carry "
+           "no tag other than !!int or !!float)"},
+      {"    radius: 1.143\n", "    radius: !custom 2\n",
+       f + "7: rotors[0].radius: expected a number, got '2' with tag !custom (a number may "
+           "carry no tag other than !!int or !!float)"},
+      {"    radius: 1.143\n", "    radius: 0x2\n",
+       f + "7: rotors[0].radius: expected a decimal number, got '0x2' (hexadecimal, octal and "
+           "binary forms and leading zeros are not accepted)"},
+      {"    radius: 1.143\n", "    radius: -0x2\n",
+       f + "7: rotors[0].radius: expected a decimal number, got '-0x2' (hexadecimal, octal and "
+           "binary forms and leading zeros are not accepted)"},
+      {"    radius: 1.143\n", "    radius: 010\n",
+       f + "7: rotors[0].radius: expected a decimal number, got '010' (hexadecimal, octal and "
+           "binary forms and leading zeros are not accepted)"},
+      {"    radius: 1.143\n", "    radius: 0b10\n",
+       f + "7: rotors[0].radius: expected a decimal number, got '0b10' (hexadecimal, octal and "
+           "binary forms and leading zeros are not accepted)"},
+      {"    twist: 0.0\n", "    twist: !!str 0.0\n",
+       f + "10: rotors[0].twist: expected a number, got '0.0' with tag !!str (a number may "
+           "carry no tag other than !!int or !!float)"},
+      {"{init: 9.0}", "{init: !!str 9.0}",
+       f + "17: controls.main.theta0.init: expected a number, got '9.0' with tag !!str (a "
+           "number may carry no tag other than !!int or !!float)"},
+  };
+  for (const Case& c : cases) {
+    absl::StatusOr<v1::TrimRequest> r = ParseCaseText(With(c.from, c.to), kFile);
+    ASSERT_FALSE(r.ok()) << c.to;
+    EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument) << c.to;
+    EXPECT_EQ(r.status().message(), c.message);
+  }
+  // The standard tags and the usual decimal forms are still numbers.
+  for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
+           {"    blades: 2\n", "    blades: !!int 2\n"},
+           {"    blades: 2\n", "    blades: +2\n"},
+           {"    radius: 1.143\n", "    radius: !!float 1.143\n"},
+           {"    radius: 1.143\n", "    radius: !!int 1\n"},
+           {"    radius: 1.143\n", "    radius: 1143e-3\n"},
+           {"    radius: 1.143\n", "    radius: 0.1143E+1\n"},
+           {"    radius: 1.143\n", "    radius: +1.143\n"},
+           {"    twist: 0.0\n", "    twist: -.5\n"},
+           {"    twist: 0.0\n", "    twist: 0\n"},
+           {"    twist: 0.0\n", "    twist: -3.\n"}}) {
+    absl::StatusOr<v1::TrimRequest> r = ParseCaseText(With(from, to), kFile);
+    EXPECT_TRUE(r.ok()) << to << ": " << r.status();
+  }
 }
 
 TEST(ParseCaseText, ExactErrorMessages) {
