@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "proto/convert/case_convert.h"
@@ -347,6 +348,12 @@ bool Parser::Bool(const YAML::Node& n, const std::string& path) {
 std::string Parser::String(const YAML::Node& n, const std::string& path) {
   if (!n.IsScalar() || n.Scalar().empty()) {
     Fail(n, path, absl::StrCat("expected a string, got ", Describe(n)));
+  }
+  if (const size_t bad = FirstInvalidUtf8(n.Scalar()); bad != std::string::npos) {
+    Fail(n, path,
+         absl::StrCat("'", absl::CHexEscape(n.Scalar()), "' is not valid UTF-8 (byte 0x",
+                      absl::Hex(static_cast<unsigned char>(n.Scalar()[bad]), absl::kZeroPad2),
+                      " at offset ", bad, "): strings are sent to trimd as UTF-8"));
   }
   return n.Scalar();
 }
@@ -1270,6 +1277,38 @@ v1::Layer Parser::ParseOneLayer(const std::map<std::string, std::string>& keys) 
 
 }  // namespace
 
+size_t FirstInvalidUtf8(std::string_view s) {
+  size_t k = 0;
+  while (k < s.size()) {
+    const auto c = static_cast<unsigned char>(s[k]);
+    size_t len = 0;
+    unsigned min = 0;
+    unsigned cp = 0;
+    if (c < 0x80) {
+      ++k;
+      continue;
+    } else if ((c & 0xe0) == 0xc0) {
+      len = 2, min = 0x80, cp = c & 0x1f;
+    } else if ((c & 0xf0) == 0xe0) {
+      len = 3, min = 0x800, cp = c & 0x0f;
+    } else if ((c & 0xf8) == 0xf0) {
+      len = 4, min = 0x10000, cp = c & 0x07;
+    } else {
+      return k;
+    }
+    if (k + len > s.size()) return k;
+    for (size_t j = 1; j < len; ++j) {
+      const auto d = static_cast<unsigned char>(s[k + j]);
+      if ((d & 0xc0) != 0x80) return k;
+      cp = (cp << 6) | (d & 0x3f);
+    }
+    // Overlong forms, UTF-16 surrogates and values beyond U+10FFFF.
+    if (cp < min || (cp >= 0xd800 && cp <= 0xdfff) || cp > 0x10ffff) return k;
+    k += len;
+  }
+  return std::string_view::npos;
+}
+
 absl::StatusOr<v1::Layer> ParseLayerKeys(const std::map<std::string, std::string>& keys,
                                          const std::string& display_name) {
   Parser parser(display_name, fs::current_path());
@@ -1284,6 +1323,14 @@ absl::StatusOr<v1::Layer> ParseLayerKeys(const std::map<std::string, std::string
 
 absl::StatusOr<TrimRequest> ParseCaseText(const std::string& text, const std::string& display_name,
                                           const std::vector<CaseOverride>& overrides) {
+  // The path becomes TrimRequest.source and the default case name, protobuf
+  // strings, which must be UTF-8 (serialization fails otherwise).
+  if (const size_t bad = FirstInvalidUtf8(display_name); bad != std::string::npos) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        absl::CHexEscape(display_name), ": the case file path is not valid UTF-8 (byte 0x",
+        absl::Hex(static_cast<unsigned char>(display_name[bad]), absl::kZeroPad2), " at offset ",
+        bad, "): trimd records it as the job's source, a UTF-8 string; rename the file"));
+  }
   std::error_code ec;
   fs::path dir = fs::path(display_name).parent_path();
   fs::path base = fs::absolute(dir.empty() ? fs::path(".") : dir, ec);

@@ -19,8 +19,10 @@
 //  - NotFound "FILE: cannot read: <strerror>" when the file cannot be read.
 #pragma once
 
+#include <cstddef>
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -56,6 +58,10 @@ absl::StatusOr<rotortrim::v1::TrimRequest> ParseCaseFile(
 absl::StatusOr<rotortrim::v1::TrimRequest> ParseCaseText(
     const std::string& text, const std::string& display_name,
     const std::vector<CaseOverride>& overrides = {});
+
+// The offset of the first byte of `s` that does not start a valid UTF-8
+// sequence (overlong forms and surrogates are invalid), npos if all is valid.
+size_t FirstInvalidUtf8(std::string_view s);
 
 // One layer of a case file from its keys, each value a YAML text as it would
 // follow "KEY:" in the file (e.g. {"model": "actuator", "inflow": "linear"}):

@@ -528,6 +528,22 @@ TEST(ParseCaseText, TaggedAndNonDecimalNumbersAreRejected) {
   }
 }
 
+// A path that is not UTF-8 cannot be the job's source (a protobuf string):
+// refused before anything is sent, naming the path's bytes escaped.
+TEST(ParseCaseText, NonUtf8PathIsRefusedNamingItsBytes) {
+  absl::StatusOr<v1::TrimRequest> r = ParseCaseText(kBase,
+                                                    "cases/bad\xff"
+                                                    "name.yaml");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(r.status().message(),
+            "cases/bad\\xffname.yaml: the case file path is not valid UTF-8 (byte 0xff at "
+            "offset 9): trimd records it as the job's source, a UTF-8 string; rename the file");
+  // Valid multi-byte UTF-8 is fine.
+  r = ParseCaseText(kBase, "cases/h\xc3\xa9lice.yaml");
+  EXPECT_TRUE(r.ok()) << r.status();
+}
+
 TEST(ParseCaseText, ExactErrorMessages) {
   struct Case {
     std::string text;

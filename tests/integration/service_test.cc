@@ -502,6 +502,25 @@ TEST_F(ServiceTest, ExternalSolverLayerTrimsAsTheBuiltInModelAndIsReused) {
   EXPECT_EQ(again["cache_hits"], b["evaluations"]);  // no solver run
 }
 
+// A case file whose name is not UTF-8 cannot be the job's source (a
+// protobuf string; serializing it failed as "trimd error (13)", exit 1):
+// trimctl refuses it with exit 2, naming the path with its bytes escaped.
+TEST_F(ServiceTest, NonUtf8CasePathIsRefusedWithExitTwo) {
+  const std::string path = dir_ +
+                           "/bad\xff"
+                           "name.yaml";
+  std::ofstream(path) << kForwardCase;
+  RunResult r = RunCommand({kTrimctl, "solve", path, "--local", "--workers", "1", "--store",
+                            dir_ + "/utf8.sqlite", "--quiet"},
+                           true);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("/bad\\xffname.yaml: the case file path is not valid UTF-8 (byte 0xff"),
+            std::string::npos)
+      << r.output;
+  RunResult submit = RunCommand({kTrimctl, "--server", "127.0.0.1:1", "submit", path}, true);
+  EXPECT_EQ(submit.exit_code, 2) << submit.output;
+}
+
 // A job whose external solver no connected worker has says so to its
 // watchers, waits, and runs when a worker with that solver connects.
 TEST_F(ServiceTest, ExternalLayerWaitsVisiblyForAWorkerWithItsSolver) {
