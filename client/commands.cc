@@ -291,7 +291,18 @@ int CmdSolve(const SolveOptions& o) {
   grpc::Status s = stub->SubmitTrim(&ctx, req, &resp);
   if (!s.ok()) return RpcError(*address, s);
   v1::Job job;
-  const int rc = Follow(*stub, *address, resp.job_id(), o.quiet, &job);
+  // Local workers that have all exited (crashed, killed) cannot be
+  // replaced: the job would wait for a worker forever.
+  FollowCancel cancel;
+  server.OnWorkersExited([&cancel](const std::string& why) { cancel.Cancel(why); });
+  const int rc = Follow(*stub, *address, resp.job_id(), o.quiet, &job, "", &cancel);
+  if (cancel.cancelled() && rc != kOk) {
+    server.Stop();
+    std::cerr << "trimctl: solve --local: job " << resp.job_id()
+              << " cannot progress: every local worker exited (" << cancel.reason()
+              << "); the job stays resumable in " << o.store << "\n";
+    return kNotConverged;
+  }
   if (rc == kUnreachable || rc == kBadInput) return rc;
   server.Stop();
   PrintJob(job, o.format);

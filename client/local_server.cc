@@ -147,12 +147,23 @@ absl::StatusOr<std::string> LocalServer::Start(const LocalServerOptions& o) {
       workers_ready = true;
       break;
     }
-    if (absl::StartsWith(line, "trimd workers failed")) {
+    if (absl::StartsWith(line, "trimd workers failed") ||
+        absl::StartsWith(line, "trimd workers exited")) {
       workers_error = std::string(absl::StripTrailingAsciiWhitespace(line));
       break;
     }
   }
-  std::fclose(f);  // trimd prints nothing else on stdout
+  if (workers_ready) {
+    {
+      std::lock_guard<std::mutex> lock(monitor_->mu);
+      monitor_->pid = pid_;
+    }
+    // Detached: the workers (trimd's children) share the pipe and may hold
+    // it a little after trimd is stopped.
+    std::thread([monitor = monitor_, f] { ReadStdout(monitor, f); }).detach();
+  } else {
+    std::fclose(f);
+  }
   if (!address.empty() && !workers_ready) {
     Stop();
     return absl::UnavailableError(absl::StrCat("local workers not ready: ", workers_error));
@@ -168,8 +179,40 @@ absl::StatusOr<std::string> LocalServer::Start(const LocalServerOptions& o) {
   return address;
 }
 
+void LocalServer::ReadStdout(std::shared_ptr<Monitor> monitor, FILE* f) {
+  char line[4096];
+  while (std::fgets(line, sizeof line, f)) {
+    absl::string_view l = absl::StripTrailingAsciiWhitespace(line);
+    if (!absl::ConsumePrefix(&l, "trimd workers exited: ")) continue;
+    // Under the lock: Stop (which clears the callback) waits for it.
+    std::lock_guard<std::mutex> lock(monitor->mu);
+    if (monitor->exited) continue;
+    monitor->exited = true;
+    monitor->why = std::string(l);
+    if (monitor->on_exit) {
+      monitor->on_exit(monitor->why);
+    } else if (monitor->pid > 0) {
+      std::fprintf(stderr, "trimctl: every local worker exited (%s); stopping trimd\n",
+                   monitor->why.c_str());
+      kill(monitor->pid, SIGTERM);
+    }
+  }
+  std::fclose(f);
+}
+
+void LocalServer::OnWorkersExited(std::function<void(const std::string&)> f) {
+  std::lock_guard<std::mutex> lock(monitor_->mu);
+  monitor_->on_exit = f;
+  if (monitor_->exited) f(monitor_->why);
+}
+
 void LocalServer::Stop() {
   std::lock_guard<std::mutex> lock(mu_);
+  {
+    std::lock_guard<std::mutex> m(monitor_->mu);
+    monitor_->pid = -1;  // about to be reaped: no more signals to it
+    monitor_->on_exit = nullptr;
+  }
   {
     // Not while the interrupt thread holds it to call this very Stop.
     std::unique_lock<std::mutex> running(g_running_mu, std::try_to_lock);

@@ -5,6 +5,9 @@
 
 #include <sys/types.h>
 
+#include <cstdio>
+#include <functional>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -28,10 +31,26 @@ class LocalServer {
   // Starts trimd and waits for its readiness line; returns HOST:PORT.
   absl::StatusOr<std::string> Start(const LocalServerOptions& options);
   void Stop();
+  // After Start, trimd's stdout is read on: when trimd reports that every
+  // local worker has exited ("trimd workers exited: WHY"), `f(WHY)` is
+  // called once on that reader thread (at once if it already has). Without
+  // a callback trimd is stopped instead, which ends its clients' streams.
+  void OnWorkersExited(std::function<void(const std::string& why)> f);
 
  private:
+  // Shared with the stdout reader thread, which may outlive this object.
+  struct Monitor {
+    std::mutex mu;
+    pid_t pid = -1;  // trimd while it is not yet reaped
+    bool exited = false;
+    std::string why;
+    std::function<void(const std::string&)> on_exit;
+  };
+  static void ReadStdout(std::shared_ptr<Monitor> monitor, FILE* f);
+
   std::mutex mu_;  // Stop may run on the interrupt thread
   pid_t pid_ = -1;
+  std::shared_ptr<Monitor> monitor_ = std::make_shared<Monitor>();
 };
 
 // The options of `trimctl solve --local` / `sweep --local`: `trimd` (empty:

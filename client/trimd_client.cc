@@ -122,11 +122,47 @@ bool BadFormat(const std::string& format, std::initializer_list<const char*> all
   return true;
 }
 
+void FollowCancel::Cancel(const std::string& reason) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (cancelled_) return;
+  cancelled_ = true;
+  reason_ = reason;
+  if (ctx_ != nullptr) ctx_->TryCancel();
+}
+
+bool FollowCancel::cancelled() {
+  std::lock_guard<std::mutex> lock(mu_);
+  return cancelled_;
+}
+
+std::string FollowCancel::reason() {
+  std::lock_guard<std::mutex> lock(mu_);
+  return reason_;
+}
+
+void FollowCancel::Attach(grpc::ClientContext* ctx) {
+  std::lock_guard<std::mutex> lock(mu_);
+  ctx_ = ctx;
+  if (cancelled_) ctx_->TryCancel();
+}
+
+void FollowCancel::Detach() {
+  std::lock_guard<std::mutex> lock(mu_);
+  ctx_ = nullptr;
+}
+
 int Follow(v1::TrimCoordinator::Stub& stub, const std::string& server, const std::string& id,
-           bool quiet, v1::Job* final_job, const std::string& prefix) {
+           bool quiet, v1::Job* final_job, const std::string& prefix, FollowCancel* cancel) {
   grpc::ClientContext ctx;
   v1::WatchTrimRequest req;
   req.set_job_id(id);
+  if (cancel != nullptr) cancel->Attach(&ctx);
+  struct Detach {
+    FollowCancel* c;
+    ~Detach() {
+      if (c != nullptr) c->Detach();
+    }
+  } detach{cancel};
   auto reader = stub.WatchTrim(&ctx, req);
   v1::JobEvent e;
   v1::TrimRequest request;
@@ -187,6 +223,7 @@ int Follow(v1::TrimCoordinator::Stub& stub, const std::string& server, const std
   }
   clear_bar();
   const grpc::Status s = reader->Finish();
+  if (cancel != nullptr && cancel->cancelled() && !finished) return kNotConverged;
   if (!s.ok()) return RpcError(server, s);
   if (!finished) {
     std::cerr << "trimctl: watch ended before the job finished\n";

@@ -7,6 +7,7 @@
 
 #include <initializer_list>
 #include <memory>
+#include <mutex>
 #include <string>
 
 #include "rotortrim/v1/trim.grpc.pb.h"
@@ -42,7 +43,27 @@ bool BadFormat(const std::string& format, std::initializer_list<const char*> all
 // StatusExit of the job, or RpcError's code when the stream fails. With a
 // `prefix` (several jobs followed at once) every progress line starts with
 // it, and there is no progress bar.
+// Lets another thread end a Follow: Cancel(reason) cancels its stream (at
+// once if it is running, else when it starts). Thread-safe.
+class FollowCancel {
+ public:
+  void Cancel(const std::string& reason);
+  bool cancelled();
+  std::string reason();
+  void Attach(grpc::ClientContext* ctx);  // Follow's stream
+  void Detach();
+
+ private:
+  std::mutex mu_;
+  grpc::ClientContext* ctx_ = nullptr;
+  bool cancelled_ = false;
+  std::string reason_;
+};
+
+// With `cancel`, a Follow cancelled by it returns kNotConverged without a
+// message (the canceller reports why).
 int Follow(v1::TrimCoordinator::Stub& stub, const std::string& server, const std::string& id,
-           bool quiet, v1::Job* final_job, const std::string& prefix = "");
+           bool quiet, v1::Job* final_job, const std::string& prefix = "",
+           FollowCancel* cancel = nullptr);
 
 }  // namespace rotortrim::client

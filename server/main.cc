@@ -9,7 +9,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <memory>
+#include <mutex>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "proto/access_token.h"
 #include "proto/build_info.h"
@@ -134,6 +138,22 @@ int main(int argc, char** argv) {
       const char* ca = std::getenv("ROTORTRIM_TLS_CA");
       o.tls_ca = ca && *ca ? ca : tls_cert;  // trimd's own certificate when self-signed
     }
+    // Every local worker gone: say so on stdout, where `trimctl solve
+    // --local` reads it (its job cannot progress without them); trimd keeps
+    // serving for workers started by hand.
+    auto exits = std::make_shared<std::vector<std::string>>();
+    auto exits_mu = std::make_shared<std::mutex>();
+    o.on_exit = [exits, exits_mu](const rotortrim::server::WorkerExit& e, int running) {
+      std::lock_guard<std::mutex> lock(*exits_mu);
+      exits->push_back(e.Describe());
+      if (running > 0) return;
+      std::string all;
+      for (const std::string& d : *exits) all += (all.empty() ? "" : "; ") + d;
+      exits->clear();
+      std::printf("trimd workers exited: %s\n", all.c_str());
+      std::fflush(stdout);
+      std::cerr << "trimd: every local worker has exited; jobs wait for a worker to connect\n";
+    };
     if (auto s = workers.Start(o); !s.ok()) {
       std::cerr << "trimd: " << s.message() << "\n";
       server->Shutdown();
@@ -165,7 +185,8 @@ int main(int argc, char** argv) {
   int sig = 0;
   sigwait(&sigs, &sig);
   std::cerr << "trimd: signal " << sig << ", shutting down\n";
-  jobs.Shutdown();  // running jobs stay resumable; wakes the readiness thread
+  workers.MarkStopping();  // closing the server ends them: not a failure
+  jobs.Shutdown();         // running jobs stay resumable; wakes the readiness thread
   if (ready.joinable()) ready.join();
   // Worker sessions and watches never end by themselves: a short deadline
   // cancels them, which tells local workers to exit.

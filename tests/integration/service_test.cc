@@ -502,6 +502,46 @@ TEST_F(ServiceTest, ExternalSolverLayerTrimsAsTheBuiltInModelAndIsReused) {
   EXPECT_EQ(again["cache_hits"], b["evaluations"]);  // no solver run
 }
 
+// Local workers that die on an evaluation (here the external solver kills
+// its worker rank, as a crash would) cannot be replaced: `trimctl solve
+// --local` ends with exit 1, saying that the local workers exited and how,
+// instead of waiting for a worker forever (the bound is ctest's TIMEOUT).
+TEST_F(ServiceTest, SolveLocalEndsWhenEveryLocalWorkerDies) {
+  const std::string path = dir_ + "/crash.yaml";
+  std::ofstream(path) << ExternalForwardCase("crash");
+  // /bin/sh -c COMMAND runs as a child of the worker's rank 0: $PPID.
+  RunResult r = RunCommand({kTrimctl, "solve", path, "--local", "--workers", "2", "--store",
+                            dir_ + "/crash.sqlite", "--external", "crash=kill -KILL $PPID"},
+                           true);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("cannot progress: every local worker exited (local-"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("local-1 (pid "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("local-2 (pid "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("exited with status"), std::string::npos) << r.output;
+}
+
+// Local workers that die before they connect: solve --local says so at once
+// (exit 3, nothing to submit to) instead of waiting 120 s for them.
+TEST_F(ServiceTest, SolveLocalEndsWhenItsLocalWorkersDieBeforeConnecting) {
+  // A trimd whose "mpirun" prints a line and exits with status 7.
+  const std::string mpirun = dir_ + "/fake-mpirun", trimd = dir_ + "/trimd-wrapper";
+  std::ofstream(mpirun) << "#!/bin/sh\necho 'fake-mpirun: no slots today' >&2\nexit 7\n";
+  std::ofstream(trimd) << "#!/bin/sh\nexec " << kTrimd << " \"$@\" --mpirun " << mpirun << "\n";
+  ASSERT_EQ(chmod(mpirun.c_str(), 0755), 0);
+  ASSERT_EQ(chmod(trimd.c_str(), 0755), 0);
+  RunResult r = RunCommand({kTrimctl, "solve", case_path_, "--local", "--workers", "2", "--trimd",
+                            trimd, "--store", dir_ + "/early.sqlite"},
+                           true);
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("local workers not ready: trimd workers exited: local-"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("exited with status 7; last stderr: fake-mpirun: no slots today"),
+            std::string::npos)
+      << r.output;
+}
+
 // A case file whose name is not UTF-8 cannot be the job's source (a
 // protobuf string; serializing it failed as "trimd error (13)", exit 1):
 // trimctl refuses it with exit 2, naming the path with its bytes escaped.
