@@ -87,7 +87,9 @@ int main(int argc, char** argv) {
     std::cerr << "trimd: " << store.status().message() << "\n";
     return 2;
   }
-  (*store)->EnableGroupCommit();
+  rotortrim::store::StoreWriterOptions writer;
+  writer.log = [](const std::string& line) { std::cerr << "trimd: " << line << std::endl; };
+  (*store)->EnableGroupCommit(std::move(writer));
   if (const std::string& fs = (*store)->network_filesystem(); !fs.empty()) {
     std::cerr << "trimd: store " << store_path << " is on a network filesystem (" << fs
               << "): trimd holds it exclusively, so sqlite3 readers wait until trimd stops "

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <iostream>
 #include <numbers>
 #include <random>
 
@@ -116,6 +117,11 @@ absl::StatusOr<std::string> JobManager::Submit(const v1::TrimRequest& request) {
   if (shutdown_) return absl::UnavailableError("trimd is shutting down");
   absl::StatusOr<convert::ValidatedRequest> valid = convert::ValidateRequest(request);
   if (!valid.ok()) return valid.status();
+  if (absl::Status w = store_->WriteError(); !w.ok()) {
+    // A job that cannot be recorded is not accepted; running ones are paused.
+    return absl::UnavailableError(
+        absl::StrCat(w.message(), "; no job is accepted until then: submit again"));
+  }
   auto state = std::make_shared<JobState>();
   // Hints only: an unknown job (another store's) gives none, and a failure
   // to read them changes no result.
@@ -335,7 +341,35 @@ void JobManager::Shutdown() {
     s->cancel = true;
     if (s->thread.joinable()) s->thread.join();
   }
-  store_->Flush();  // runs pending after-commit callbacks, which use this
+  // Commits what is queued and runs its after-commit callbacks, which use
+  // this; none runs later.
+  store_->StopGroupCommit();
+}
+
+void JobManager::WaitForStore(JobState& s) {
+  absl::Status w = store_->WriteError();
+  if (w.ok()) return;
+  {
+    std::lock_guard lock(s.mu);
+    s.job.set_message(absl::StrCat("paused: ", w.message()));
+    v1::JobEvent je;
+    je.set_kind(v1::JobEvent::KIND_WAITING);
+    je.set_message(s.job.message());
+    Publish(s, std::move(je));
+  }
+  const absl::Status still =
+      store_->WaitUntilWritable([&] { return shutdown_.load() || s.cancel.load(); });
+  if (!still.ok()) return;  // stopping: the caller sees the cancel or shutdown
+  std::lock_guard lock(s.mu);
+  s.job.set_message("running");
+  v1::JobEvent je;
+  je.set_kind(v1::JobEvent::KIND_WAITING);
+  je.set_message(absl::StrCat("resumed: store ", store_->path(), " is written again"));
+  Publish(s, std::move(je));
+}
+
+void JobManager::Checked(const absl::Status& s, const std::string& what) {
+  if (!s.ok()) std::cerr << "trimd: " << what << ": " << s.message() << "\n";
 }
 
 void JobManager::Finished(const std::shared_ptr<JobState>& state, v1::Evaluation& e,
@@ -400,8 +434,8 @@ void JobManager::Evaluate(const std::shared_ptr<JobState>& state, std::shared_pt
       e->set_build_id(src.build_id());
       e->set_dispatched_unix_us(NowUs());
       e->set_finished_unix_us(e->dispatched_unix_us());
-      (void)store_->RecordDispatched(*e);
-      (void)store_->RecordFinished(*e);
+      Checked(store_->RecordDispatched(*e), "evaluation " + e->id());
+      Checked(store_->RecordFinished(*e), "evaluation " + e->id());
       Finished(state, *e, true);
       done(ResultFromRow(src));
       return;
@@ -427,8 +461,8 @@ void JobManager::Evaluate(const std::shared_ptr<JobState>& state, std::shared_pt
           if (r->has_unsteady()) *e->mutable_unsteady() = r->unsteady();
           e->set_dispatched_unix_us(NowUs());
           e->set_finished_unix_us(e->dispatched_unix_us());
-          (void)store_->RecordDispatched(*e);
-          (void)store_->RecordFinished(*e);
+          Checked(store_->RecordDispatched(*e), "evaluation " + e->id());
+          Checked(store_->RecordFinished(*e), "evaluation " + e->id());
           Finished(state, *e, true);
         }
         done(std::move(r));
@@ -444,7 +478,7 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
                           Completion done) {
   const bool leads = !state->job.request().no_reuse();
   e->set_status(v1::EVALUATION_STATUS_QUEUED);
-  (void)store_->RecordDispatched(*e);
+  Checked(store_->RecordDispatched(*e), "evaluation " + e->id());
   {
     std::lock_guard lock(state->mu);
     ++state->in_flight;
@@ -494,7 +528,7 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
     e->set_build_id(w.build_id());
     e->set_attempts(attempt);
     e->set_dispatched_unix_us(NowUs());
-    (void)store_->RecordDispatched(*e);
+    Checked(store_->RecordDispatched(*e), "evaluation " + e->id());
     std::lock_guard lock(state->mu);
     v1::JobEvent je;
     je.set_kind(v1::JobEvent::KIND_EVALUATION_DISPATCHED);
@@ -504,8 +538,9 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
     Publish(*state, std::move(je));
   };
   task.on_attempt = [this, e](const AttemptEnd& end) {
-    (void)store_->RecordAttempt({e->id(), end.attempt, end.worker.name(), end.dispatched_us,
-                                 end.finished_us, end.outcome, end.message});
+    Checked(store_->RecordAttempt({e->id(), end.attempt, end.worker.name(), end.dispatched_us,
+                                   end.finished_us, end.outcome, end.message}),
+            "evaluation " + e->id());
   };
   task.on_done = [this, state, e, done, leads](absl::StatusOr<v1::EvaluationResult> r,
                                                const v1::WorkerInfo& w) {
@@ -524,7 +559,7 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
       if (r->has_unsteady()) *e->mutable_unsteady() = r->unsteady();
       e->set_compute_seconds(r->compute_seconds());
     }
-    (void)store_->RecordFinished(*e);
+    Checked(store_->RecordFinished(*e), "evaluation " + e->id());
     {
       std::lock_guard lock(state->mu);
       --state->in_flight;
@@ -569,14 +604,31 @@ void JobManager::Run(std::shared_ptr<JobState> state) {
   absl::StatusOr<convert::ValidatedRequest> valid = convert::ValidateRequest(request);
 
   auto finish = [&](v1::JobStatus status, const std::string& message) {
+    v1::Job ended;
+    {
+      std::lock_guard lock(s.mu);
+      ended = s.job;
+      ended.set_evaluations(s.done);
+      ended.set_cache_hits(s.cache_hits);
+    }
+    ended.set_status(status);
+    ended.set_message(message);
+    ended.set_finished_unix_us(NowUs());
+    Checked(store_->PutJob(ended), "job " + job_id);
+    // The store is complete before anyone hears the job ended: while its
+    // writes fail the job waits here (paused), and ends once they succeed.
+    while (!store_->FlushFor(std::chrono::milliseconds(250))) {
+      WaitForStore(s);
+      if (shutdown_) {  // not recorded as ended: the next trimd resumes it
+        std::lock_guard lock(s.mu);
+        s.finished = true;
+        s.cv.notify_all();
+        s.summary_cv.notify_all();
+        return;
+      }
+    }
     std::lock_guard lock(s.mu);
-    s.job.set_status(status);
-    s.job.set_message(message);
-    s.job.set_finished_unix_us(NowUs());
-    s.job.set_evaluations(s.done);
-    s.job.set_cache_hits(s.cache_hits);
-    (void)store_->PutJob(s.job);
-    store_->Flush();  // the store is complete before anyone hears the job ended
+    s.job = std::move(ended);
     s.finished = true;
     v1::JobEvent ev;
     ev.set_kind(v1::JobEvent::KIND_JOB_FINISHED);
@@ -592,7 +644,7 @@ void JobManager::Run(std::shared_ptr<JobState> state) {
     std::lock_guard lock(s.mu);
     s.job.set_status(v1::JOB_STATUS_RUNNING);
     s.job.set_message("running");
-    (void)store_->PutJob(s.job);
+    Checked(store_->PutJob(s.job), "job " + job_id);
   }
 
   // Per layer: evaluations whose time march ended before it was periodic.
@@ -601,6 +653,8 @@ void JobManager::Run(std::shared_ptr<JobState> state) {
   trim::LayerEvaluator evaluate = [&](int layer, int iteration,
                                       const std::vector<trim::PointRequest>& batch)
       -> absl::StatusOr<std::vector<trim::PointLoads>> {
+    WaitForStore(s);  // no evaluation starts that the store cannot record
+    if (s.cancel || shutdown_) return absl::CancelledError("job cancelled");
     auto latch = std::make_shared<BatchLatch>();
     latch->pending = static_cast<int>(batch.size());
     latch->results.assign(batch.size(), absl::UnknownError("not evaluated"));
@@ -668,7 +722,7 @@ void JobManager::Run(std::shared_ptr<JobState> state) {
     s.job.set_cache_hits(s.cache_hits);
     // Job state and this iteration in one transaction (its evaluations are
     // already committed as they finished).
-    (void)store_->Checkpoint(s.job, rec);
+    Checked(store_->Checkpoint(s.job, rec), "job " + job_id);
     v1::JobEvent je;
     je.set_kind(v1::JobEvent::KIND_ITERATION_FINISHED);
     je.set_layer(ie.layer);
@@ -701,7 +755,7 @@ void JobManager::Run(std::shared_ptr<JobState> state) {
     }
     std::lock_guard lock(s.mu);
     *s.job.add_layers() = ls;
-    (void)store_->PutJob(s.job);
+    Checked(store_->PutJob(s.job), "job " + job_id);
     v1::JobEvent je;
     je.set_kind(v1::JobEvent::KIND_LAYER_FINISHED);
     je.set_layer(layer);

@@ -93,6 +93,13 @@ class JobManager {
   void Finished(const std::shared_ptr<JobState>& state, v1::Evaluation& e, bool cache_hit);
   void Run(std::shared_ptr<JobState> state);
   void Publish(JobState& s, v1::JobEvent event);  // s.mu held
+  // While the store's writes fail: the job is paused (message and a
+  // KIND_WAITING event naming the store and the error) until they succeed
+  // again, it is cancelled or trimd stops. s.mu not held.
+  void WaitForStore(JobState& s);
+  // A direct store write's error goes to trimd's log (queued group-commit
+  // writes do not fail: their commit is retried until it succeeds).
+  static void Checked(const absl::Status& s, const std::string& what);
   std::shared_ptr<JobState> Find(const std::string& id);
 
   store::EvaluationStore* store_;

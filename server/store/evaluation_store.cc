@@ -9,6 +9,7 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 
 namespace rotortrim::store {
 namespace {
@@ -241,6 +242,7 @@ absl::StatusOr<std::unique_ptr<EvaluationStore>> EvaluationStore::Open(const std
     return absl::FailedPreconditionError(absl::StrCat(path, ": cannot open store: ", msg));
   }
   std::unique_ptr<EvaluationStore> store(new EvaluationStore(db, std::move(*lock)));
+  store->path_ = path;
   sqlite3_busy_timeout(db, 5000);
   store->network_filesystem_ = NetworkFilesystemOf(path);
   if (!store->network_filesystem_.empty()) {
@@ -288,14 +290,7 @@ absl::StatusOr<std::unique_ptr<EvaluationStore>> EvaluationStore::Open(const std
 }
 
 EvaluationStore::~EvaluationStore() {
-  if (writer_.joinable()) {
-    {
-      std::lock_guard q(queue_mu_);
-      stop_ = true;
-    }
-    queue_cv_.notify_all();
-    writer_.join();
-  }
+  StopGroupCommit();
   FinalizeCached(db_);
   sqlite3_close(db_);
 }
@@ -327,7 +322,7 @@ absl::Status EvaluationStore::PutJob(const v1::Job& job) {
 }
 
 absl::StatusOr<v1::Job> EvaluationStore::GetJob(const std::string& id) {
-  Flush();
+  FlushForRead();
   std::lock_guard lock(mu_);
   v1::Job job;
   {
@@ -353,7 +348,7 @@ absl::StatusOr<v1::Job> EvaluationStore::GetJob(const std::string& id) {
 
 absl::StatusOr<JobPage> EvaluationStore::ListJobs(int page_size, const std::string& page_token,
                                                   v1::JobStatus status) {
-  Flush();
+  FlushForRead();
   if (page_size <= 0) page_size = 100;
   int64_t after = 0;
   if (!page_token.empty() && !absl::SimpleAtoi(page_token, &after)) {
@@ -382,7 +377,7 @@ absl::StatusOr<JobPage> EvaluationStore::ListJobs(int page_size, const std::stri
 }
 
 absl::StatusOr<std::vector<std::string>> EvaluationStore::UnfinishedJobIds() {
-  Flush();
+  FlushForRead();
   std::lock_guard lock(mu_);
   Stmt s(db_, "SELECT id FROM jobs WHERE status IN (?1, ?2) ORDER BY rowid");
   if (auto st = s.status(); !st.ok()) return st;
@@ -475,7 +470,7 @@ void BindFilter(Stmt& s, const EvaluationFilter& f, int64_t after) {
 absl::StatusOr<EvaluationPage> EvaluationStore::QueryEvaluations(const EvaluationFilter& filter,
                                                                  int page_size,
                                                                  const std::string& page_token) {
-  Flush();
+  FlushForRead();
   if (page_size <= 0) page_size = 100;
   if (page_size > 10000) {
     return absl::InvalidArgumentError(
@@ -506,7 +501,7 @@ absl::StatusOr<EvaluationPage> EvaluationStore::QueryEvaluations(const Evaluatio
 }
 
 absl::StatusOr<int64_t> EvaluationStore::CountEvaluations(const EvaluationFilter& filter) {
-  Flush();
+  FlushForRead();
   std::lock_guard lock(mu_);
   const std::string sql = absl::StrCat("SELECT COUNT(*) FROM evaluations", FilterSql(filter));
   Stmt s(db_, sql.c_str());
@@ -555,7 +550,7 @@ absl::Status EvaluationStore::RecordAttempt(const AttemptRecord& attempt) {
 }
 
 absl::StatusOr<std::vector<AttemptRecord>> EvaluationStore::Attempts(const std::string& job_id) {
-  Flush();
+  FlushForRead();
   std::lock_guard lock(mu_);
   Stmt s(db_,
          "SELECT a.evaluation_id, a.attempt, a.worker, a.dispatched_us, a.finished_us, a.outcome, "
@@ -577,7 +572,7 @@ absl::StatusOr<int64_t> EvaluationStore::Invalidate(const std::string& job_id,
   if (job_id.empty() && model.empty() && build_id.empty()) {
     return absl::InvalidArgumentError("invalidate: give a job, a model or a build id");
   }
-  Flush();
+  FlushForRead();
   std::string sql =
       "UPDATE evaluations SET invalidated = 1 WHERE invalidated = 0 AND cache_hit = 0 AND status = "
       "3";
@@ -624,7 +619,6 @@ absl::Status EvaluationStore::Write(std::function<absl::Status()> op, bool trans
   }
   {
     std::lock_guard q(queue_mu_);
-    if (!write_error_.ok()) return write_error_;
     pending_.push_back(std::move(op));
     ++enqueued_;
   }
@@ -639,21 +633,57 @@ void EvaluationStore::Flush() {
   flushed_cv_.wait(q, [&] { return committed_ >= target; });
 }
 
+bool EvaluationStore::FlushFor(std::chrono::milliseconds timeout) {
+  if (!group_commit_) return true;
+  std::unique_lock q(queue_mu_);
+  const uint64_t target = enqueued_;
+  return flushed_cv_.wait_for(q, timeout, [&] { return committed_ >= target; });
+}
+
+void EvaluationStore::FlushForRead() {
+  if (!group_commit_) return;
+  std::unique_lock q(queue_mu_);
+  const uint64_t target = enqueued_;
+  flushed_cv_.wait(q, [&] { return committed_ >= target || !write_error_.ok(); });
+}
+
 absl::Status EvaluationStore::WriteError() {
   std::lock_guard q(queue_mu_);
   return write_error_;
 }
 
+absl::Status EvaluationStore::WaitUntilWritable(const std::function<bool()>& stop,
+                                                std::chrono::milliseconds poll) {
+  std::unique_lock q(queue_mu_);
+  while (!write_error_.ok()) {
+    if (stop()) return write_error_;
+    flushed_cv_.wait_for(q, poll);
+  }
+  return absl::OkStatus();
+}
+
 void EvaluationStore::WriterLoop() {
   std::unique_lock q(queue_mu_);
+  std::vector<std::function<absl::Status()>> ops;  // the batch being committed
+  std::vector<std::function<void()>> after;
+  uint64_t batch_end = 0;
+  std::chrono::milliseconds retry = writer_options_.first_retry;
+  int failures = 0;
+  auto first_failure = std::chrono::steady_clock::now();
+  auto log = [this](const std::string& line) {
+    if (writer_options_.log) writer_options_.log(line);
+  };
   while (true) {
-    queue_cv_.wait(q, [&] { return stop_ || !pending_.empty(); });
-    if (pending_.empty()) break;  // stopping, all written
-    std::vector<std::function<absl::Status()>> ops;
-    std::vector<std::function<void()>> after;
-    ops.swap(pending_);
-    after.swap(pending_after_);
-    const uint64_t batch_end = enqueued_;
+    if (ops.empty()) {
+      queue_cv_.wait(q, [&] { return stop_ || !pending_.empty(); });
+      if (pending_.empty()) break;  // stopping, all written
+    }
+    // Writes queued since a failed batch join it: one transaction for all.
+    for (auto& op : pending_) ops.push_back(std::move(op));
+    for (auto& fn : pending_after_) after.push_back(std::move(fn));
+    pending_.clear();
+    pending_after_.clear();
+    batch_end = enqueued_;
     q.unlock();
     absl::Status error;
     {
@@ -665,15 +695,49 @@ void EvaluationStore::WriterLoop() {
       }
       if (error.ok()) {
         error = Exec("COMMIT");
+        if (!error.ok()) (void)Exec("ROLLBACK");  // a failed COMMIT may leave it open
       } else {
         (void)Exec("ROLLBACK");
       }
     }
-    for (auto& fn : after) fn();
+    if (error.ok()) {
+      for (auto& fn : after) fn();
+      q.lock();
+      if (!write_error_.ok()) {
+        const auto down =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - first_failure);
+        log(absl::StrCat("store ", path_, ": writes succeed again after ", failures,
+                         failures == 1 ? " failed commit" : " failed commits", " (",
+                         absl::StrFormat("%.1f", down.count()), " s); nothing was lost"));
+      }
+      write_error_ = absl::OkStatus();
+      failures = 0;
+      retry = writer_options_.first_retry;
+      ops.clear();
+      after.clear();
+      committed_ = batch_end;
+      flushed_cv_.notify_all();
+      continue;
+    }
+    // Nothing of the batch is committed: keep it, say so, retry with backoff.
     q.lock();
-    if (!error.ok() && write_error_.ok()) write_error_ = error;
-    committed_ = batch_end;
-    flushed_cv_.notify_all();
+    if (failures++ == 0) first_failure = std::chrono::steady_clock::now();
+    write_error_ = absl::UnavailableError(
+        absl::StrCat("store ", path_, ": cannot write (", error.message(), "); ", ops.size(),
+                     " writes held in memory and retried (at least every ",
+                     absl::StrFormat("%.1f", writer_options_.max_retry.count() / 1000.0),
+                     " s) until they succeed"));
+    if (failures == 1 || (failures & (failures - 1)) == 0) {  // 1st, 2nd, 4th, 8th, ...
+      log(absl::StrCat(write_error_.message(), " [failure ", failures, "]"));
+    }
+    flushed_cv_.notify_all();  // readers stop waiting for these writes
+    if (stop_) {
+      log(absl::StrCat("store ", path_, ": stopping with ", ops.size(), " writes not committed (",
+                       error.message(), "); the next trimd redoes their evaluations"));
+      break;
+    }
+    queue_cv_.wait_for(q, retry, [&] { return stop_; });
+    retry = std::min(retry * 2, writer_options_.max_retry);
   }
 }
 
@@ -694,10 +758,29 @@ void EvaluationStore::AfterCommit(std::function<void()> fn) {
   }
 }
 
-void EvaluationStore::EnableGroupCommit() {
+void EvaluationStore::EnableGroupCommit(StoreWriterOptions options) {
   if (group_commit_) return;
+  writer_options_ = std::move(options);
+  stop_ = false;
   group_commit_ = true;
   writer_ = std::thread([this] { WriterLoop(); });
+}
+
+void EvaluationStore::StopGroupCommit() {
+  if (!writer_.joinable()) return;
+  {
+    std::lock_guard q(queue_mu_);
+    stop_ = true;
+  }
+  queue_cv_.notify_all();
+  writer_.join();
+  std::lock_guard q(queue_mu_);
+  group_commit_ = false;
+  // Writes that failed for good: nobody waits for them any more.
+  pending_.clear();
+  pending_after_.clear();
+  committed_ = enqueued_;
+  flushed_cv_.notify_all();
 }
 
 }  // namespace rotortrim::store

@@ -4,6 +4,8 @@
 // WAL journal, synchronous=NORMAL (see docs/store.md).
 #pragma once
 
+#include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <functional>
@@ -49,6 +51,13 @@ struct AttemptRecord {
 struct JobPage {
   std::vector<v1::Job> jobs;
   std::string next_page_token;
+};
+
+// The group-commit writer's settings (EvaluationStore::EnableGroupCommit).
+struct StoreWriterOptions {
+  std::function<void(const std::string&)> log;  // failures and recoveries
+  std::chrono::milliseconds first_retry{100};   // backoff of a failed commit,
+  std::chrono::milliseconds max_retry{5000};    // doubling up to this
 };
 
 class EvaluationStore {
@@ -100,15 +109,33 @@ class EvaluationStore {
 
   // Group commit (trimd turns it on): writes return at once and a writer
   // thread commits everything queued in one transaction, so concurrent jobs
-  // share commits. Reads first wait for queued writes (read-your-writes).
-  // A write error is sticky: every later write returns it.
-  void EnableGroupCommit();
-  // Waits until every write queued so far is committed.
+  // share commits. Reads first wait for queued writes (read-your-writes),
+  // except while writes are failing: then they read what is committed.
+  // A failed commit (disk full, the database locked past the busy timeout,
+  // an I/O error) loses nothing: the batch stays queued in memory and is
+  // committed again, with backoff, until it succeeds; `log` hears of the
+  // failure (naming the store and SQLite's error) and of the recovery.
+  void EnableGroupCommit(StoreWriterOptions options = {});
+  // Ends group commit: commits what is queued (while writes are failing, one
+  // last try; what still fails is not committed, and `log` says so), runs the
+  // after-commit callbacks of what was committed and joins the writer; later
+  // writes are direct. Idempotent; the destructor calls it.
+  void StopGroupCommit();
+  // Waits until every write queued so far is committed (through retries).
   void Flush();
+  // As Flush, for at most `timeout`; whether everything queued was committed.
+  bool FlushFor(std::chrono::milliseconds timeout);
   // Runs `fn` once every write queued so far is committed (at once when
   // writes are direct). From the writer thread: keep it short.
   void AfterCommit(std::function<void()> fn);
+  // Why the last commit failed while its writes wait for a retry (naming the
+  // store and SQLite's error); OK when writes succeed.
   absl::Status WriteError();
+  // Blocks while writes are failing, until they succeed again or `stop()`
+  // (checked every `poll`) turns true; OK, or the write error when stopped.
+  absl::Status WaitUntilWritable(const std::function<bool()>& stop,
+                                 std::chrono::milliseconds poll = std::chrono::milliseconds(250));
+  const std::string& path() const { return path_; }
 
  private:
   EvaluationStore(sqlite3* db, StoreLock lock) : db_(db), lock_(std::move(lock)) {}
@@ -119,18 +146,23 @@ class EvaluationStore {
   absl::Status InsertIteration(const std::string& job_id, const v1::IterationRecord& record);
   void WriterLoop();
 
+  // Waits for queued writes before a read, unless writes are failing.
+  void FlushForRead();
+
   sqlite3* db_;
   StoreLock lock_;  // released after the connection closes
+  std::string path_;
   std::string network_filesystem_;
   std::mutex mu_;  // the connection
-  bool group_commit_ = false;
+  std::atomic<bool> group_commit_{false};
   std::mutex queue_mu_;
+  StoreWriterOptions writer_options_;
   std::condition_variable queue_cv_, flushed_cv_;
   std::vector<std::function<absl::Status()>> pending_;
   std::vector<std::function<void()>> pending_after_;
   uint64_t enqueued_ = 0, committed_ = 0;
   bool stop_ = false;
-  absl::Status write_error_;
+  absl::Status write_error_;  // the failing batch's error; OK when writes succeed
   std::thread writer_;
 };
 

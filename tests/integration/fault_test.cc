@@ -1,13 +1,19 @@
 // Restart, reuse and worker-loss tests with real processes: trimd and
 // mpirun trim-worker jobs on loopback, killed with SIGKILL (not simulated),
 // and the SQLite store they leave.
+#include <fcntl.h>
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sqlite3.h>
 #include <stdlib.h>
+#include <sys/mount.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -501,6 +507,108 @@ TEST_F(FaultTest, DurationsAndCountsOutOfRangeAreRefusedNamingTheField) {
   v1::TrimRequest ok = AnalyticJob(0);
   ok.mutable_layers(0)->set_deadline_s(2592000);
   EXPECT_EQ(Watch(Submit(ok)).status(), v1::JOB_STATUS_CONVERGED);
+}
+
+// A store whose writes fail pauses its jobs instead of losing their
+// records: the job waits (a KIND_WAITING event and its message name the
+// store and SQLite's error), submits are refused meanwhile, trimd says so
+// on its log, and once writes succeed again everything held in memory is
+// committed and the job ends; it is reported converged only then.
+class StoreFailureTest : public FaultTest {
+ protected:
+  // trimd on `store` with its log (stderr) in the captured output.
+  void StartTrimdLogging(const std::string& store) {
+    store_ = store;
+    trimd_ = std::make_unique<Process>(
+        std::vector<std::string>{kTrimd, "--listen", "127.0.0.1:0", "--store", store_}, true);
+    bool ok = false;
+    addr_ = trimd_->ReadUntil("trimd listening on ", &ok);
+    ASSERT_TRUE(ok);
+    stub_ = v1::TrimCoordinator::NewStub(
+        grpc::CreateChannel(addr_, grpc::InsecureChannelCredentials()));
+    StartWorker("w");
+    WaitWorkers(1);
+  }
+  // Runs a job while the store cannot be written; `unblock` makes writes
+  // succeed again. Checks the pause, the refused submit, the records.
+  void RunThroughAWriteFailure(const std::string& sqlite_error,
+                               const std::function<void()>& unblock) {
+    v1::TrimRequest req = AnalyticJob(0);
+    req.set_no_reuse(true);
+    const std::string id = Submit(req);
+    std::string paused, refused;
+    const v1::Job job = Watch(id, [&](const v1::JobEvent& e) {
+      if (paused.empty() && e.kind() == v1::JobEvent::KIND_WAITING &&
+          e.message().find("paused") != std::string::npos) {
+        paused = e.message();
+        grpc::ClientContext ctx;
+        v1::SubmitTrimResponse resp;
+        const grpc::Status s = stub_->SubmitTrim(&ctx, req, &resp);
+        EXPECT_EQ(s.error_code(), grpc::StatusCode::UNAVAILABLE);
+        refused = s.error_message();
+        unblock();
+      }
+      return true;
+    });
+    EXPECT_NE(paused.find("paused: store " + store_ + ": cannot write ("), std::string::npos)
+        << paused;
+    EXPECT_NE(paused.find(sqlite_error), std::string::npos) << paused;
+    EXPECT_NE(refused.find("store " + store_ + ": cannot write"), std::string::npos) << refused;
+    EXPECT_NE(refused.find("submit again"), std::string::npos) << refused;
+    ASSERT_EQ(job.status(), v1::JOB_STATUS_CONVERGED) << job.message();
+    // Every evaluation and the job's end are in the store.
+    const auto rows = Query("SELECT status FROM evaluations WHERE job_id = '" + id + "'");
+    EXPECT_EQ(static_cast<int>(rows.size()), job.evaluations());
+    for (const auto& r : rows) EXPECT_EQ(r.at("status"), "3");  // done
+    const auto jobs = Query("SELECT status FROM jobs WHERE id = '" + id + "'");
+    ASSERT_EQ(jobs.size(), 1u);
+    EXPECT_EQ(jobs[0].at("status"), std::to_string(v1::JOB_STATUS_CONVERGED));
+    // Submits work again.
+    EXPECT_EQ(Watch(Submit(AnalyticJob(0))).status(), v1::JOB_STATUS_CONVERGED);
+    trimd_->Signal(SIGTERM);
+    const std::string log = trimd_->ReadAll();
+    EXPECT_NE(log.find("trimd: store " + store_ + ": cannot write ("), std::string::npos) << log;
+    EXPECT_NE(log.find("trimd: store " + store_ + ": writes succeed again"), std::string::npos)
+        << log;
+  }
+};
+
+TEST_F(StoreFailureTest, AFullDiskPausesTheJobUntilSpaceComesBack) {
+  if (geteuid() != 0) GTEST_SKIP() << "mounting a small tmpfs needs root";
+  const std::string mnt = dir_ + "/small";
+  ASSERT_EQ(mkdir(mnt.c_str(), 0700), 0);
+  if (mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=4m") != 0) {
+    GTEST_SKIP() << "cannot mount a tmpfs here: " << std::strerror(errno);
+  }
+  struct Unmount {
+    std::string path;
+    ~Unmount() { umount2(path.c_str(), MNT_DETACH); }
+  } unmount{mnt};
+  StartTrimdLogging(mnt + "/store.sqlite");
+  // Fill the filesystem to the last byte.
+  const std::string filler = mnt + "/filler";
+  {
+    const int fd = open(filler.c_str(), O_WRONLY | O_CREAT, 0600);
+    ASSERT_GE(fd, 0);
+    const std::string chunk(4096, 'x');
+    while (write(fd, chunk.data(), chunk.size()) > 0) {
+    }
+    ASSERT_EQ(errno, ENOSPC);
+    close(fd);
+  }
+  RunThroughAWriteFailure("database or disk is full",
+                          [&] { ASSERT_EQ(unlink(filler.c_str()), 0); });
+}
+
+TEST_F(StoreFailureTest, AStoreLockedByAnotherProgramPausesTheJobUntilItIsReleased) {
+  StartTrimdLogging(dir_ + "/store.sqlite");
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(store_.c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr), SQLITE_OK);
+  RunThroughAWriteFailure("database is locked", [&] {
+    ASSERT_EQ(sqlite3_exec(db, "COMMIT", nullptr, nullptr, nullptr), SQLITE_OK);
+  });
+  sqlite3_close(db);
 }
 
 // A worker that answers with an error: the attempt is recorded with the
