@@ -2,7 +2,7 @@
 // (no physics, ~no compute) through a real trimd with K local MPI workers,
 // then the store's query speed on a large table. Prints figures:
 //   service_bench [--workers 4] [--jobs 200] [--concurrent 16] [--rows 1000000]
-//                 [--rate R] [--token 1]
+//                 [--rate R] [--token 1] [--report-every K]
 // --token 1 starts trimd with --token-file and sends the token on every RPC
 // (what the access check costs).
 // Without --rate the load is closed-loop: `concurrent` clients each submit
@@ -75,6 +75,19 @@ double Percentile(std::vector<double> v, double p) {
   return v[std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5))];
 }
 
+// trimd's resident memory (MiB) and thread count, from /proc/PID/status.
+std::pair<double, int> RssAndThreads(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  double rss_mib = 0;
+  int threads = 0;
+  while (std::getline(in, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) rss_mib = std::atof(line.c_str() + 6) / 1024.0;
+    if (line.rfind("Threads:", 0) == 0) threads = std::atoi(line.c_str() + 8);
+  }
+  return {rss_mib, threads};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -84,6 +97,9 @@ int main(int argc, char** argv) {
   const int rows = Arg(argc, argv, "--rows", 1'000'000);
   const int rate = Arg(argc, argv, "--rate", 0);  // evaluations/s offered; 0: closed loop
   const bool with_token = Arg(argc, argv, "--token", 0) != 0;  // trimd --token-file
+  // Every K finished jobs: trimd's RSS and threads (a long-running trimd's
+  // footprint must stay flat: ended jobs leave memory, job threads are pooled).
+  const int report_every = Arg(argc, argv, "--report-every", 0);
   setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
   setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
   char tmpl[] = "/tmp/rotortrim-bench-XXXXXX";
@@ -112,7 +128,7 @@ int main(int argc, char** argv) {
         v1::TrimCoordinator::NewStub(grpc::CreateChannel(addr, grpc::InsecureChannelCredentials()));
 
     // Submit `jobs` jobs, keeping `concurrent` running; wait on each with a watch.
-    std::atomic<int> next{0}, evaluations{0}, failed{0};
+    std::atomic<int> next{0}, evaluations{0}, failed{0}, finished{0};
     std::atomic<int64_t> max_late_us{0};
     const auto t0 = Clock::now();
     std::vector<std::thread> clients;
@@ -151,6 +167,11 @@ int main(int argc, char** argv) {
             }
           }
           reader->Finish();
+          if (const int n = ++finished; report_every > 0 && n % report_every == 0) {
+            const auto [rss, threads] = RssAndThreads(trimd.pid());
+            std::printf("after %d jobs: trimd RSS %.1f MiB, %d threads\n", n, rss, threads);
+            std::fflush(stdout);
+          }
         }
       });
     }

@@ -54,6 +54,11 @@ int main(int argc, char** argv) {
   app.add_option("--token-file", token_file,
                  "require the access token in FILE (mode 600) of every client and worker "
                  "(docs/deployment.md)");
+  rotortrim::server::JobManagerOptions job_options;
+  app.add_option("--max-running-jobs", job_options.max_running_jobs,
+                 "jobs whose Newton loops run at once (one thread each); later ones wait, queued")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   // Signals are taken synchronously by the main thread; block them before
@@ -96,7 +101,7 @@ int main(int argc, char** argv) {
                  "(trimctl reads it any time); a local disk is faster\n";
   }
   rotortrim::server::WorkerPool pool;
-  rotortrim::server::JobManager jobs(store->get(), &pool);
+  rotortrim::server::JobManager jobs(store->get(), &pool, job_options);
   rotortrim::server::TrimService service(&jobs, &pool, store->get(),
                                          rotortrim::server::AccessCheck(token));
 

@@ -105,7 +105,45 @@ const Done* Nearest(const std::vector<Done>& done, const v1::Evaluation& e, doub
 
 }  // namespace
 
+JobManager::JobManager(store::EvaluationStore* store, WorkerPool* pool, JobManagerOptions options)
+    : store_(store), pool_(pool), options_(options) {
+  const int n = std::max(1, options_.max_running_jobs);
+  runners_.reserve(n);
+  for (int i = 0; i < n; ++i) runners_.emplace_back([this] { RunnerLoop(); });
+}
+
 JobManager::~JobManager() { Shutdown(); }
+
+int JobManager::ActiveJobs() {
+  std::lock_guard lock(mu_);
+  return static_cast<int>(jobs_.size());
+}
+
+int JobManager::RunningJobs() {
+  std::lock_guard lock(mu_);
+  return running_;
+}
+
+void JobManager::RunnerLoop() {
+  std::unique_lock lock(mu_);
+  while (true) {
+    runnable_cv_.wait(lock, [&] { return shutdown_ || !runnable_.empty(); });
+    if (shutdown_) return;
+    std::shared_ptr<JobState> state = std::move(runnable_.front());
+    runnable_.pop_front();
+    ++running_;
+    lock.unlock();
+    Run(state);
+    const std::string id = state->job.id();  // constant once started
+    pool_->ForgetJob(id);
+    state.reset();
+    lock.lock();
+    --running_;
+    // Ended (or left to the next trimd at shutdown): its record is the
+    // store's; watchers still attached keep their own reference.
+    if (!shutdown_) jobs_.erase(id);
+  }
+}
 
 std::shared_ptr<JobManager::JobState> JobManager::Find(const std::string& id) {
   std::lock_guard lock(mu_);
@@ -170,10 +208,13 @@ absl::Status JobManager::SeedHints(const std::string& job_id, JobState* state) {
 }
 
 void JobManager::Start(std::shared_ptr<JobState> state) {
-  std::lock_guard lock(mu_);
-  const std::string id = state->job.id();
-  jobs_[id] = state;
-  state->thread = std::thread([this, state] { Run(state); });
+  {
+    std::lock_guard lock(mu_);
+    const std::string id = state->job.id();
+    jobs_[id] = state;
+    runnable_.push_back(std::move(state));
+  }
+  runnable_cv_.notify_one();
 }
 
 absl::StatusOr<v1::Job> JobManager::Get(const std::string& id) {
@@ -200,7 +241,21 @@ absl::StatusOr<v1::Job> JobManager::Cancel(const std::string& id) {
     }
   }
   s->cancel = true;
-  pool_->CancelJob(id);
+  bool queued = false;
+  {
+    std::lock_guard lock(mu_);
+    if (auto it = std::find(runnable_.begin(), runnable_.end(), s); it != runnable_.end()) {
+      runnable_.erase(it);  // never started: it ends here, not after a runner frees
+      queued = true;
+    }
+  }
+  if (queued) {
+    Run(s);
+    std::lock_guard lock(mu_);
+    jobs_.erase(id);
+  } else {
+    pool_->CancelJob(id);
+  }
   std::unique_lock lock(s->mu);
   s->cv.wait(lock, [&] { return s->finished; });
   return s->job;
@@ -330,16 +385,27 @@ absl::Status JobManager::ResumeUnfinished() {
 }
 
 void JobManager::Shutdown() {
-  shutdown_ = true;
-  pool_->Shutdown();
-  std::map<std::string, std::shared_ptr<JobState>> jobs;
   {
     std::lock_guard lock(mu_);
-    jobs.swap(jobs_);
+    shutdown_ = true;
+    for (auto& [id, s] : jobs_) s->cancel = true;
+    runnable_.clear();  // never started: still queued in the store
   }
-  for (auto& [id, s] : jobs) {
-    s->cancel = true;
-    if (s->thread.joinable()) s->thread.join();
+  runnable_cv_.notify_all();
+  pool_->Shutdown();
+  for (std::thread& t : runners_) {
+    if (t.joinable()) t.join();
+  }
+  {
+    std::lock_guard lock(mu_);
+    for (auto& [id, s] : jobs_) {
+      // Jobs that never ran: wake anyone waiting for their end.
+      std::lock_guard job_lock(s->mu);
+      s->finished = true;
+      s->cv.notify_all();
+      s->summary_cv.notify_all();
+    }
+    jobs_.clear();
   }
   // Commits what is queued and runs its after-commit callbacks, which use
   // this; none runs later.
@@ -637,6 +703,10 @@ void JobManager::Run(std::shared_ptr<JobState> state) {
   };
   if (!valid.ok()) {
     finish(v1::JOB_STATUS_FAILED, std::string(valid.status().message()));
+    return;
+  }
+  if (s.cancel) {  // cancelled while it was queued
+    finish(v1::JOB_STATUS_CANCELLED, "cancelled by request");
     return;
   }
   const trim::TrimSpec& spec = valid->trim;

@@ -1,11 +1,13 @@
 // Runs trim jobs: validates a request, persists the job, runs its layers'
-// Newton loops (server/trim) on a thread per job with evaluations dispatched
+// Newton loops (server/trim) on a bounded pool of runner threads (one job per
+// thread at a time; later jobs queue) with evaluations dispatched
 // through the WorkerPool, records every evaluation and iteration in the
 // store, and publishes job events to watchers.
 #pragma once
 
 #include <atomic>
 #include <condition_variable>
+#include <deque>
 #include <functional>
 #include <map>
 #include <memory>
@@ -22,10 +24,20 @@
 
 namespace rotortrim::server {
 
+struct JobManagerOptions {
+  // Jobs whose Newton loops run at once, each on a thread of a fixed pool;
+  // later jobs wait, queued, for a free one. Ended jobs leave memory (their
+  // record is the store's).
+  int max_running_jobs = 128;
+};
+
 class JobManager {
  public:
-  JobManager(store::EvaluationStore* store, WorkerPool* pool) : store_(store), pool_(pool) {}
+  JobManager(store::EvaluationStore* store, WorkerPool* pool, JobManagerOptions options = {});
   ~JobManager();
+  // Jobs in memory (queued or running), and those running now.
+  int ActiveJobs();
+  int RunningJobs();
 
   // Validates (InvalidArgument naming the field), stores and starts the job.
   absl::StatusOr<std::string> Submit(const v1::TrimRequest& request);
@@ -68,7 +80,6 @@ class JobManager {
       google::protobuf::RepeatedPtrField<v1::ControlValue> controls;
     };
     std::vector<Done> finished_evaluations;
-    std::thread thread;
   };
 
   using Completion = std::function<void(absl::StatusOr<v1::EvaluationResult>)>;
@@ -92,6 +103,8 @@ class JobManager {
                 Completion done);
   void Finished(const std::shared_ptr<JobState>& state, v1::Evaluation& e, bool cache_hit);
   void Run(std::shared_ptr<JobState> state);
+  // A runner thread: takes queued jobs and runs them until Shutdown.
+  void RunnerLoop();
   void Publish(JobState& s, v1::JobEvent event);  // s.mu held
   // While the store's writes fail: the job is paused (message and a
   // KIND_WAITING event naming the store and the error) until they succeed
@@ -104,8 +117,13 @@ class JobManager {
 
   store::EvaluationStore* store_;
   WorkerPool* pool_;
+  const JobManagerOptions options_;
   std::mutex mu_;
-  std::map<std::string, std::shared_ptr<JobState>> jobs_;
+  std::condition_variable runnable_cv_;                    // a job queued, or shutdown
+  std::map<std::string, std::shared_ptr<JobState>> jobs_;  // queued and running
+  std::deque<std::shared_ptr<JobState>> runnable_;         // queued, in submission order
+  int running_ = 0;
+  std::vector<std::thread> runners_;
   std::atomic<bool> shutdown_{false};
   // Content keys being computed -> jobs' points waiting for the same result.
   std::mutex inflight_mu_;

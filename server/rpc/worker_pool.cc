@@ -217,6 +217,11 @@ void WorkerPool::CancelJob(const std::string& job_id) {
   d.Run();
 }
 
+void WorkerPool::ForgetJob(const std::string& job_id) {
+  std::lock_guard lock(mu_);
+  cancelled_jobs_.erase(job_id);
+}
+
 void WorkerPool::Shutdown() {
   Deferred d;
   {

@@ -79,6 +79,8 @@ class WorkerPool {
   // Drops queued tasks of the job, asks workers to stop its in-flight ones,
   // and refuses its later submissions.
   void CancelJob(const std::string& job_id);
+  // The job has ended: forget that it was cancelled (its id is not reused).
+  void ForgetJob(const std::string& job_id);
   // Fails every queued and in-flight task; later submissions fail at once.
   void Shutdown();
 

@@ -11,6 +11,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
@@ -19,6 +20,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "rotortrim/v1/trim.grpc.pb.h"
 #include "tests/integration/process.h"
@@ -609,6 +611,93 @@ TEST_F(StoreFailureTest, AStoreLockedByAnotherProgramPausesTheJobUntilItIsReleas
     ASSERT_EQ(sqlite3_exec(db, "COMMIT", nullptr, nullptr, nullptr), SQLITE_OK);
   });
   sqlite3_close(db);
+}
+
+// A field of /proc/PID/status in kB (VmSize, VmRSS) or as a count (Threads).
+long ProcStatus(pid_t pid, const std::string& field) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind(field + ":", 0) == 0) return std::atol(line.c_str() + field.size() + 1);
+  }
+  return -1;
+}
+
+// Ended jobs leave trimd's memory and job threads are pooled: hundreds of
+// jobs through one trimd leave its address space and thread count flat
+// (each job's thread used to stay unjoined with its 8 MiB stack mapped,
+// until thread creation failed). An ended job is still read from the store.
+TEST_F(FaultTest, EndedJobsLeaveMemoryAndJobThreadsArePooled) {
+  trimd_ = std::make_unique<Process>(std::vector<std::string>{
+      kTrimd, "--listen", "127.0.0.1:0", "--store", store_, "--max-running-jobs", "4"});
+  bool ok = false;
+  addr_ = trimd_->ReadUntil("trimd listening on ", &ok);
+  ASSERT_TRUE(ok);
+  stub_ =
+      v1::TrimCoordinator::NewStub(grpc::CreateChannel(addr_, grpc::InsecureChannelCredentials()));
+  StartWorker("w1");
+  StartWorker("w2");
+  WaitWorkers(2);
+  auto run = [&](int jobs) {
+    std::atomic<int> next{0}, converged{0};
+    std::vector<std::thread> clients;
+    for (int c = 0; c < 8; ++c) {
+      clients.emplace_back([&] {
+        for (int k = next++; k < jobs; k = next++) {
+          v1::TrimRequest req = AnalyticJob(0);
+          req.mutable_targets(0)->set_value(0.012 + 1e-6 * k);  // nothing reused
+          if (Watch(Submit(req)).status() == v1::JOB_STATUS_CONVERGED) ++converged;
+        }
+      });
+    }
+    for (auto& t : clients) t.join();
+    return converged.load();
+  };
+  ASSERT_EQ(run(40), 40);
+  const long vm_before = ProcStatus(trimd_->pid(), "VmSize");
+  const long threads_before = ProcStatus(trimd_->pid(), "Threads");
+  ASSERT_EQ(run(400), 400);
+  const long vm_after = ProcStatus(trimd_->pid(), "VmSize");
+  const long threads_after = ProcStatus(trimd_->pid(), "Threads");
+  // 400 unjoined job threads would map 400 x 8 MiB = 3.2 GiB of stacks.
+  EXPECT_LT(vm_after - vm_before, 256 * 1024) << vm_before << " kB -> " << vm_after << " kB";
+  EXPECT_LE(threads_after, threads_before + 8) << threads_before << " -> " << threads_after;
+  // The ended jobs are read from the store.
+  grpc::ClientContext ctx;
+  v1::ListTrimsRequest list;
+  list.set_page_size(10);
+  v1::ListTrimsResponse jobs;
+  ASSERT_TRUE(stub_->ListTrims(&ctx, list, &jobs).ok());
+  ASSERT_FALSE(jobs.jobs().empty());
+  EXPECT_EQ(Get(jobs.jobs(0).id()).status(), v1::JOB_STATUS_CONVERGED);
+  EXPECT_EQ(Watch(jobs.jobs(0).id()).status(), v1::JOB_STATUS_CONVERGED);
+}
+
+// With every runner busy a job waits, queued; cancelling it ends it at once,
+// without waiting for a runner.
+TEST_F(FaultTest, AJobQueuedForARunnerIsCancelledAtOnce) {
+  trimd_ = std::make_unique<Process>(std::vector<std::string>{
+      kTrimd, "--listen", "127.0.0.1:0", "--store", store_, "--max-running-jobs", "1"});
+  bool ok = false;
+  addr_ = trimd_->ReadUntil("trimd listening on ", &ok);
+  ASSERT_TRUE(ok);
+  stub_ =
+      v1::TrimCoordinator::NewStub(grpc::CreateChannel(addr_, grpc::InsecureChannelCredentials()));
+  StartWorker("w");
+  WaitWorkers(1);
+  v1::TrimRequest slow = AnalyticJob(3'600'000);  // holds the only runner
+  slow.set_no_reuse(true);
+  const std::string running = Submit(slow);
+  const std::string queued = Submit(AnalyticJob(0));
+  EXPECT_EQ(Get(queued).status(), v1::JOB_STATUS_QUEUED);
+  for (const std::string& id : {queued, running}) {
+    grpc::ClientContext ctx;
+    v1::CancelTrimRequest req;
+    req.set_job_id(id);
+    v1::CancelTrimResponse resp;
+    ASSERT_TRUE(stub_->CancelTrim(&ctx, req, &resp).ok()) << id;
+    EXPECT_EQ(Get(id).status(), v1::JOB_STATUS_CANCELLED) << id;
+  }
 }
 
 // A worker that answers with an error: the attempt is recorded with the
