@@ -236,7 +236,16 @@ int main(int argc, char** argv) {
     sqlite3_exec(db, "COMMIT", nullptr, nullptr, nullptr);
     sqlite3_close(db);
     const double fill = std::chrono::duration<double>(Clock::now() - tf).count();
+    // What trimd's start-up waits for: opening the store (size-independent)
+    // and, in the background, SQLite's integrity check (linear).
+    const auto to = Clock::now();
     auto s = store::EvaluationStore::Open(big);
+    const double open_ms = std::chrono::duration<double, std::milli>(Clock::now() - to).count();
+    const auto tc = Clock::now();
+    const absl::Status integrity = (*s)->CheckIntegrity();
+    const double check_s = std::chrono::duration<double>(Clock::now() - tc).count();
+    std::printf("open of a %d-row store: %.1f ms; integrity check (background): %.2f s, %s\n", rows,
+                open_ms, check_s, integrity.ok() ? "ok" : "FAILED");
     std::vector<double> ms;
     for (int q = 0; q < 50; ++q) {
       const auto tq = Clock::now();

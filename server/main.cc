@@ -6,6 +6,7 @@
 #include <signal.h>
 
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -175,6 +176,20 @@ int main(int argc, char** argv) {
             << (token.empty() ? std::string(", no access token")
                               : ", access token of " + token_file)
             << (tls_cert.empty() ? std::string(", plain text") : ", TLS") << "\n";
+  // SQLite's integrity check is linear in the store's size: in the
+  // background, on a connection of its own, so start-up does not wait for it.
+  std::thread integrity([store = store->get()] {
+    const auto t0 = std::chrono::steady_clock::now();
+    const absl::Status s = store->CheckIntegrity();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (s.ok()) {
+      std::cerr << "trimd: store " << store->path() << " passed SQLite's integrity check ("
+                << seconds << " s)" << std::endl;
+    } else {
+      std::cerr << "trimd: ERROR: " << s.message() << std::endl;
+    }
+  });
   std::thread ready;
   if (local_workers > 0) {
     // Second readiness line, for tools that want every local worker connected.
@@ -195,6 +210,7 @@ int main(int argc, char** argv) {
   workers.MarkStopping();  // closing the server ends them: not a failure
   jobs.Shutdown();         // running jobs stay resumable; wakes the readiness thread
   if (ready.joinable()) ready.join();
+  integrity.join();
   // Worker sessions and watches never end by themselves: a short deadline
   // cancels them, which tells local workers to exit.
   server->Shutdown(std::chrono::system_clock::now() + std::chrono::milliseconds(200));

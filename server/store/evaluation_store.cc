@@ -251,13 +251,35 @@ absl::StatusOr<std::unique_ptr<EvaluationStore>> EvaluationStore::Open(const std
     // filesystem does not keep coherent.
     if (auto s = store->Exec("PRAGMA locking_mode=EXCLUSIVE"); !s.ok()) return s;
   }
+  // Whose file it is, in time independent of its size (the full integrity
+  // check is CheckIntegrity, which trimd runs after it listens): a rotortrim
+  // store carries kApplicationId; a store from before application ids has
+  // its tables; an empty file is new. Anything else is another program's.
+  int64_t application_id = 0, schema_entries = 0, our_tables = 0;
   {
-    Stmt check(db, "PRAGMA quick_check");
-    if (!check.status().ok() || check.Step() != SQLITE_ROW || check.Text(0) != "ok") {
+    Stmt id(db, "PRAGMA application_id");
+    if (!id.status().ok() || id.Step() != SQLITE_ROW) {
       return absl::FailedPreconditionError(absl::StrCat(
-          path, ": not a valid rotortrim store (integrity check failed: ",
-          check.status().ok() ? check.Text(0) : sqlite3_errmsg(db), "); refusing to use it"));
+          path, ": not a SQLite database (", sqlite3_errmsg(db), "); refusing to use it"));
     }
+    application_id = id.Int(0);
+    Stmt tables(db,
+                "SELECT count(*), coalesce(sum(type = 'table' AND name IN ('jobs', "
+                "'evaluations', 'iterations')), 0) FROM sqlite_schema");
+    if (!tables.status().ok() || tables.Step() != SQLITE_ROW) {
+      return absl::FailedPreconditionError(absl::StrCat(
+          path, ": not a SQLite database (", sqlite3_errmsg(db), "); refusing to use it"));
+    }
+    schema_entries = tables.Int(0);
+    our_tables = tables.Int(1);
+  }
+  if (application_id != kApplicationId && !(application_id == 0 && schema_entries == 0) &&
+      !(application_id == 0 && our_tables == 3)) {
+    return absl::FailedPreconditionError(
+        absl::StrCat(path, ": not a rotortrim store (SQLite application_id ", application_id, ", ",
+                     schema_entries,
+                     " schema entries, not rotortrim's tables); refusing to use it: give "
+                     "trimd a new file or a rotortrim store"));
   }
   int version = 0;
   {
@@ -286,7 +308,40 @@ absl::StatusOr<std::unique_ptr<EvaluationStore>> EvaluationStore::Open(const std
           absl::StrCat(path, ": migration to schema version ", v + 1, " failed: ", s.message()));
     }
   }
+  if (application_id != kApplicationId) {
+    if (auto s = store->Exec(absl::StrCat("PRAGMA application_id=", kApplicationId).c_str());
+        !s.ok()) {
+      return s;
+    }
+  }
   return store;
+}
+
+absl::Status EvaluationStore::CheckIntegrity() const {
+  if (!network_filesystem_.empty()) {
+    return absl::OkStatus();  // the connection holds the file exclusively: no second reader
+  }
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(path_.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    std::string msg = db ? sqlite3_errmsg(db) : "out of memory";
+    sqlite3_close(db);
+    return absl::UnavailableError(absl::StrCat(path_, ": cannot open to check: ", msg));
+  }
+  sqlite3_busy_timeout(db, 5000);
+  absl::Status result = absl::OkStatus();
+  {
+    Stmt check(db, "PRAGMA quick_check");
+    if (!check.status().ok() || check.Step() != SQLITE_ROW || check.Text(0) != "ok") {
+      result = absl::DataLossError(absl::StrCat(
+          path_, ": SQLite's integrity check fails (",
+          check.status().ok() ? check.Text(0) : sqlite3_errmsg(db),
+          "): keep a copy of the file and its -wal, stop trimd, and recover with sqlite3 "
+          "FILE .recover"));
+    }
+  }
+  FinalizeCached(db);
+  sqlite3_close(db);
+  return result;
 }
 
 EvaluationStore::~EvaluationStore() {

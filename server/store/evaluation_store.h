@@ -25,6 +25,9 @@ struct sqlite3;
 namespace rotortrim::store {
 
 inline constexpr int kSchemaVersion = 2;
+// SQLite's application_id of a rotortrim store ("RTRM"): a file of another
+// program is refused, not taken over.
+inline constexpr int64_t kApplicationId = 0x5254524d;
 
 struct EvaluationFilter {
   std::string job_id;                                               // empty: any
@@ -63,11 +66,16 @@ struct StoreWriterOptions {
 class EvaluationStore {
  public:
   // Locks (refusing a store another process has open), opens (creating if
-  // absent) and checks the file: refuses a newer schema version or a file
-  // that fails the integrity check. On a network filesystem the connection
+  // absent) and checks the file, in time independent of its size: refuses a
+  // file of another program (application_id, tables) or a newer schema
+  // version. On a network filesystem the connection
   // keeps its lock (locking_mode EXCLUSIVE): the WAL index then lives in
   // trimd's memory, and other readers wait until trimd stops.
   static absl::StatusOr<std::unique_ptr<EvaluationStore>> Open(const std::string& path);
+  // SQLite's quick_check on a read-only connection of its own (linear in the
+  // store's size: trimd runs it in the background); DataLoss naming the
+  // damage. Skipped on a network filesystem (no second connection there).
+  absl::Status CheckIntegrity() const;
   // The network filesystem the store is on ("nfs", "lustre", ...; "" local).
   const std::string& network_filesystem() const { return network_filesystem_; }
   ~EvaluationStore();

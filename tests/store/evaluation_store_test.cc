@@ -263,6 +263,87 @@ TEST_F(StoreTest, ASecondOpenOfTheSameStoreIsRefusedUntilTheFirstCloses) {
 // The lock is on the database file's identity, not its name: a symbolic or
 // a hard link to an open store is refused too (two trimds would otherwise
 // resume the same jobs, each with a WAL of its own name).
+// A SQLite file of another program is refused, not taken over; a store
+// from before application ids (rotortrim's tables, application_id 0) is
+// adopted and marked; a new file becomes a store.
+TEST_F(StoreTest, AnotherProgramsDatabaseIsRefusedAndOurOwnIsMarked) {
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db, "CREATE TABLE accounts (id INTEGER, owner TEXT)", nullptr, nullptr,
+                           nullptr),
+              SQLITE_OK);
+    sqlite3_close(db);
+  }
+  auto other = EvaluationStore::Open(path_);
+  ASSERT_FALSE(other.ok());
+  EXPECT_EQ(other.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_NE(std::string(other.status().message())
+                .find(path_ + ": not a rotortrim store (SQLite application_id 0, 1 schema "
+                              "entries, not rotortrim's tables)"),
+            std::string::npos)
+      << other.status();
+  std::remove(path_.c_str());
+
+  auto fresh = EvaluationStore::Open(path_);
+  ASSERT_TRUE(fresh.ok()) << fresh.status();
+  EXPECT_TRUE((*fresh)->CheckIntegrity().ok());
+  fresh->reset();
+  auto application_id = [&] {
+    sqlite3* db = nullptr;
+    EXPECT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+    sqlite3_stmt* st = nullptr;
+    sqlite3_prepare_v2(db, "PRAGMA application_id", -1, &st, nullptr);
+    int64_t id = -1;
+    if (sqlite3_step(st) == SQLITE_ROW) id = sqlite3_column_int64(st, 0);
+    sqlite3_finalize(st);
+    sqlite3_close(db);
+    return id;
+  };
+  EXPECT_EQ(application_id(), kApplicationId);
+  {  // as a store written before application ids
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db, "PRAGMA application_id=0", nullptr, nullptr, nullptr), SQLITE_OK);
+    sqlite3_close(db);
+  }
+  EXPECT_EQ(application_id(), 0);
+  auto older = EvaluationStore::Open(path_);
+  ASSERT_TRUE(older.ok()) << older.status();
+  older->reset();
+  EXPECT_EQ(application_id(), kApplicationId);
+}
+
+// A damaged file is reported by the integrity check (run by trimd in the
+// background, so that opening a large store does not wait for it).
+TEST_F(StoreTest, TheIntegrityCheckReportsADamagedStore) {
+  {
+    auto store = EvaluationStore::Open(path_);
+    ASSERT_TRUE(store.ok()) << store.status();
+    v1::Job job;
+    for (int i = 0; i < 200; ++i) {
+      job.set_id("job-" + std::to_string(i));
+      job.set_message(std::string(2000, 'x'));
+      ASSERT_TRUE((*store)->PutJob(job).ok());
+    }
+  }
+  {  // overwrite a page in the middle of the file
+    std::FILE* f = std::fopen(path_.c_str(), "r+b");
+    ASSERT_NE(f, nullptr);
+    std::fseek(f, 8 * 4096, SEEK_SET);
+    const std::string junk(4096, '\x5a');
+    std::fwrite(junk.data(), 1, junk.size(), f);
+    std::fclose(f);
+  }
+  auto store = EvaluationStore::Open(path_);
+  ASSERT_TRUE(store.ok()) << store.status();
+  const absl::Status s = (*store)->CheckIntegrity();
+  EXPECT_EQ(s.code(), absl::StatusCode::kDataLoss) << s;
+  EXPECT_NE(std::string(s.message()).find(path_ + ": SQLite's integrity check fails ("),
+            std::string::npos)
+      << s;
+}
+
 TEST_F(StoreTest, ALinkToAnOpenStoreIsRefused) {
   auto first = EvaluationStore::Open(path_);
   ASSERT_TRUE(first.ok()) << first.status();
