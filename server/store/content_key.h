@@ -6,6 +6,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 #include "rotortrim/v1/trim.pb.h"
 
@@ -20,6 +21,6 @@ std::string ContentKey(const v1::Case& c, const v1::Layer& layer,
                        int model_revision);
 
 // SHA-256 of `data` as 64 lowercase hex digits.
-std::string Sha256Hex(const std::string& data);
+std::string Sha256Hex(std::string_view data);
 
 }  // namespace rotortrim::store

@@ -3,6 +3,7 @@
 #include <google/protobuf/util/json_util.h>
 #include <sqlite3.h>
 
+#include <cstring>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -10,6 +11,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "server/store/content_key.h"
 
 namespace rotortrim::store {
 namespace {
@@ -164,7 +166,13 @@ CREATE TABLE IF NOT EXISTS evaluation_attempts (
 );
 )sql";
 
-constexpr const char* kMigrations[] = {kSchemaV1, kMigrationV2};
+// v3: each finished result's SHA-256 (ResultChecksum), verified on reuse;
+// rows of older stores get theirs in the migration (BackfillChecksums).
+constexpr const char* kMigrationV3 = R"sql(
+ALTER TABLE evaluations ADD COLUMN result_sha256 TEXT NOT NULL DEFAULT '';
+)sql";
+
+constexpr const char* kMigrations[] = {kSchemaV1, kMigrationV2, kMigrationV3};
 static_assert(sizeof(kMigrations) / sizeof(kMigrations[0]) == kSchemaVersion);
 
 std::string SettingsJson(const v1::Evaluation& e) {
@@ -184,7 +192,28 @@ std::string ControlsJson(const v1::Evaluation& e) {
 constexpr const char* kEvalColumns =
     "id, job_id, layer, iteration, point, model, status, controls, cfx, cfy, cfz, cmx, cmy, cmz, "
     "rotor_loads, worker, message, dispatched_us, finished_us, compute_s, seq, model_settings, "
-    "build_id, content_key, cache_hit, source_id, attempts";
+    "build_id, content_key, cache_hit, source_id, attempts, result_sha256";
+
+// SHA-256 of a finished result as stored: the six coefficients' bit
+// patterns (little-endian) and the per-rotor blob.
+std::string ResultChecksum(const double (&loads)[6], std::string_view rotor_loads) {
+  std::string data = "rotortrim-result-v1";
+  for (double v : loads) {
+    uint64_t bits;
+    std::memcpy(&bits, &v, sizeof bits);
+    for (int i = 0; i < 8; ++i) data.push_back(static_cast<char>((bits >> (8 * i)) & 0xff));
+  }
+  data.append(rotor_loads);
+  return Sha256Hex(data);
+}
+
+// Whether a row read with kEvalColumns holds the result it was written with
+// (rows that are not finished results have none to check).
+bool ResultIntact(const Stmt& s) {
+  if (s.Int(6) != v1::EVALUATION_STATUS_DONE) return true;
+  const double loads[6] = {s.Real(8), s.Real(9), s.Real(10), s.Real(11), s.Real(12), s.Real(13)};
+  return ResultChecksum(loads, s.Blob(14)) == s.Text(27);
+}
 
 v1::Evaluation EvalFromRow(const Stmt& s) {
   v1::Evaluation e;
@@ -227,6 +256,23 @@ v1::Evaluation EvalFromRow(const Stmt& s) {
   e.set_source_evaluation_id(s.Text(25));
   e.set_attempts(static_cast<int>(s.Int(26)));
   return e;
+}
+
+// Schema v3: the checksums of the finished results already stored.
+absl::Status BackfillChecksums(sqlite3* db) {
+  Stmt rows(db,
+            "SELECT seq, cfx, cfy, cfz, cmx, cmy, cmz, rotor_loads FROM evaluations WHERE "
+            "status = 3");
+  if (auto st = rows.status(); !st.ok()) return st;
+  while (rows.Step() == SQLITE_ROW) {
+    const double loads[6] = {rows.Real(1), rows.Real(2), rows.Real(3),
+                             rows.Real(4), rows.Real(5), rows.Real(6)};
+    Stmt update(db, "UPDATE evaluations SET result_sha256 = ?2 WHERE seq = ?1");
+    if (auto st = update.status(); !st.ok()) return st;
+    update.Bind(1, rows.Int(0)).Bind(2, ResultChecksum(loads, rows.Blob(7)));
+    if (auto st = update.Run(); !st.ok()) return st;
+  }
+  return absl::OkStatus();
 }
 
 }  // namespace
@@ -300,6 +346,7 @@ absl::StatusOr<std::unique_ptr<EvaluationStore>> EvaluationStore::Open(const std
   for (int v = version; v < kSchemaVersion; ++v) {
     if (auto s = store->Exec("BEGIN IMMEDIATE"); !s.ok()) return s;
     absl::Status s = store->Exec(kMigrations[v]);
+    if (s.ok() && v + 1 == 3) s = BackfillChecksums(db);
     if (s.ok()) s = store->Exec(absl::StrCat("PRAGMA user_version=", v + 1).c_str());
     if (s.ok()) s = store->Exec("COMMIT");
     if (!s.ok()) {
@@ -484,7 +531,7 @@ absl::Status EvaluationStore::RecordFinished(const v1::Evaluation& ev) {
     Stmt s(db_,
            "UPDATE evaluations SET status=?2, cfx=?3, cfy=?4, cfz=?5, cmx=?6, cmy=?7, cmz=?8, "
            "rotor_loads=?9, worker=?10, message=?11, finished_us=?12, compute_s=?13, build_id=?14, "
-           "cache_hit=?15, source_id=?16, attempts=?17 WHERE id=?1");
+           "cache_hit=?15, source_id=?16, attempts=?17, result_sha256=?18 WHERE id=?1");
     if (auto st = s.status(); !st.ok()) return st;
     const v1::Loads& l = e.loads();
     s.Bind(1, e.id()).Bind(2, static_cast<int>(e.status()));
@@ -494,7 +541,10 @@ absl::Status EvaluationStore::RecordFinished(const v1::Evaluation& ev) {
         .Bind(6, l.cmx())
         .Bind(7, l.cmy())
         .Bind(8, l.cmz());
-    s.BindBlob(9, rl.SerializeAsString()).Bind(10, e.worker()).Bind(11, e.message());
+    const std::string blob = rl.SerializeAsString();
+    const double loads[6] = {l.cfx(), l.cfy(), l.cfz(), l.cmx(), l.cmy(), l.cmz()};
+    s.BindBlob(9, blob).Bind(10, e.worker()).Bind(11, e.message());
+    s.Bind(18, e.status() == v1::EVALUATION_STATUS_DONE ? ResultChecksum(loads, blob) : "");
     s.Bind(12, e.finished_unix_us()).Bind(13, e.compute_seconds()).Bind(14, e.build_id());
     s.Bind(15, e.cache_hit() ? 1 : 0).Bind(16, e.source_evaluation_id()).Bind(17, e.attempts());
     if (auto st = s.Run(); !st.ok()) return st;
@@ -574,7 +624,19 @@ absl::StatusOr<std::optional<v1::Evaluation>> EvaluationStore::GetEvaluation(
   if (auto st = s.status(); !st.ok()) return st;
   s.Bind(1, id);
   if (s.Step() != SQLITE_ROW) return std::optional<v1::Evaluation>();
+  if (!ResultIntact(s)) {
+    ReportDamaged(s.Text(0));
+    return std::optional<v1::Evaluation>();  // computed again, its row rewritten
+  }
   return std::optional<v1::Evaluation>(EvalFromRow(s));
+}
+
+void EvaluationStore::ReportDamaged(const std::string& id) {
+  if (writer_options_.log) {
+    writer_options_.log(absl::StrCat("store ", path_, ": evaluation ", id,
+                                     "'s stored result fails its checksum (changed since it was "
+                                     "written): not reused, computed again"));
+  }
 }
 
 absl::StatusOr<std::optional<v1::Evaluation>> EvaluationStore::FindReusable(
@@ -583,12 +645,15 @@ absl::StatusOr<std::optional<v1::Evaluation>> EvaluationStore::FindReusable(
   const std::string sql = absl::StrCat(
       "SELECT ", kEvalColumns,
       " FROM evaluations WHERE content_key = ?1 AND status = 3 AND invalidated = 0 AND "
-      "cache_hit = 0 ORDER BY seq DESC LIMIT 1");
+      "cache_hit = 0 ORDER BY seq DESC");
   Stmt s(db_, sql.c_str());
   if (auto st = s.status(); !st.ok()) return st;
   s.Bind(1, content_key);
-  if (s.Step() != SQLITE_ROW) return std::optional<v1::Evaluation>();
-  return std::optional<v1::Evaluation>(EvalFromRow(s));
+  while (s.Step() == SQLITE_ROW) {
+    if (ResultIntact(s)) return std::optional<v1::Evaluation>(EvalFromRow(s));
+    ReportDamaged(s.Text(0));  // the next older copy, if any, or computed again
+  }
+  return std::optional<v1::Evaluation>();
 }
 
 absl::Status EvaluationStore::RecordAttempt(const AttemptRecord& attempt) {

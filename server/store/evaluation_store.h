@@ -24,7 +24,7 @@ struct sqlite3;
 
 namespace rotortrim::store {
 
-inline constexpr int kSchemaVersion = 2;
+inline constexpr int kSchemaVersion = 3;
 // SQLite's application_id of a rotortrim store ("RTRM"): a file of another
 // program is refused, not taken over.
 inline constexpr int64_t kApplicationId = 0x5254524d;
@@ -104,7 +104,8 @@ class EvaluationStore {
   // flush): trimd keeps results it has not yet seen committed in memory.
   absl::StatusOr<std::optional<v1::Evaluation>> GetEvaluation(const std::string& id);
   // The newest finished, computed (not a cache hit), valid evaluation with
-  // this content key, if any.
+  // this content key whose result matches its checksum, if any. Both lookups
+  // skip (and log) a result that fails its checksum: it is computed again.
   absl::StatusOr<std::optional<v1::Evaluation>> FindReusable(const std::string& content_key);
   absl::Status RecordAttempt(const AttemptRecord& attempt);
   absl::StatusOr<std::vector<AttemptRecord>> Attempts(const std::string& job_id);
@@ -154,6 +155,8 @@ class EvaluationStore {
   absl::Status InsertIteration(const std::string& job_id, const v1::IterationRecord& record);
   void WriterLoop();
 
+  // Logs that evaluation `id`'s stored result fails its checksum.
+  void ReportDamaged(const std::string& id);
   // Waits for queued writes before a read, unless writes are failing.
   void FlushForRead();
 

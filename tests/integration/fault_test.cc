@@ -700,6 +700,53 @@ TEST_F(FaultTest, AJobQueuedForARunnerIsCancelledAtOnce) {
   }
 }
 
+// A stored result changed after it was written (CFY x 10 in the file, as
+// a flipped byte would) fails its checksum: the same job again reuses every
+// other evaluation, computes that one again, says so on trimd's log and
+// ends with the untouched answer.
+TEST_F(FaultTest, AStoredResultThatFailsItsChecksumIsComputedAgain) {
+  StartTrimd();
+  StartWorker("w");
+  WaitWorkers(1);
+  const v1::Job first = Watch(Submit(AnalyticJob(0)));
+  ASSERT_EQ(first.status(), v1::JOB_STATUS_CONVERGED);
+  trimd_->Signal(SIGTERM);
+  ASSERT_EQ(trimd_->Wait(), 0);
+  const auto base =
+      Query("SELECT id FROM evaluations WHERE job_id = '" + first.id() + "' ORDER BY seq LIMIT 1");
+  ASSERT_EQ(base.size(), 1u);
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(store_.c_str(), &db), SQLITE_OK);
+    const std::string sql =
+        "UPDATE evaluations SET cfy = cfy * 10 WHERE id = '" + base[0].at("id") + "'";
+    ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK);
+    sqlite3_close(db);
+  }
+  workers_.clear();
+  trimd_ = std::make_unique<Process>(
+      std::vector<std::string>{kTrimd, "--listen", "127.0.0.1:0", "--store", store_}, true);
+  bool ok = false;
+  addr_ = trimd_->ReadUntil("trimd listening on ", &ok);
+  ASSERT_TRUE(ok);
+  stub_ =
+      v1::TrimCoordinator::NewStub(grpc::CreateChannel(addr_, grpc::InsecureChannelCredentials()));
+  StartWorker("w");
+  WaitWorkers(1);
+  const v1::Job again = Watch(Submit(AnalyticJob(0)));
+  ASSERT_EQ(again.status(), v1::JOB_STATUS_CONVERGED) << again.message();
+  EXPECT_EQ(again.evaluations(), first.evaluations());
+  EXPECT_EQ(again.cache_hits(), again.evaluations() - 1);
+  EXPECT_EQ(Controls(again), Controls(first));
+  trimd_->Signal(SIGTERM);
+  const std::string log = trimd_->ReadAll();
+  EXPECT_NE(log.find("evaluation " + base[0].at("id") +
+                     "'s stored result fails its checksum (changed since it was written): not "
+                     "reused, computed again"),
+            std::string::npos)
+      << log;
+}
+
 // A worker that answers with an error: the attempt is recorded with the
 // worker's message and the evaluation is dispatched again, up to 3 attempts;
 // when every attempt fails the job fails with that message.

@@ -222,6 +222,47 @@ PRAGMA user_version = 1;
   sqlite3_close(db);
 }
 
+// Each finished result carries a SHA-256 checked when it is read for reuse
+// or replay: a stored value changed afterwards (here CFY x 10, as a flipped
+// byte would) is not served, and an older intact copy is.
+TEST_F(StoreTest, AResultThatFailsItsChecksumIsNotReused) {
+  std::vector<std::string> log;
+  auto store = EvaluationStore::Open(path_);
+  ASSERT_TRUE(store.ok());
+  for (const char* id : {"older", "newer"}) {
+    v1::Evaluation e = MakeEval(id, "j1", "actuator");
+    e.set_content_key("k1");
+    ASSERT_TRUE((*store)->RecordDispatched(e).ok());
+    e.set_status(v1::EVALUATION_STATUS_DONE);
+    e.mutable_loads()->set_cfy(0.005);
+    e.add_rotor_loads()->mutable_loads()->set_cfy(0.005);
+    ASSERT_TRUE((*store)->RecordFinished(e).ok());
+  }
+  EXPECT_EQ((**(*store)->FindReusable("k1")).id(), "newer");
+  store->reset();
+  {
+    sqlite3* db;
+    ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db, "UPDATE evaluations SET cfy = cfy * 10 WHERE id = 'newer'", nullptr,
+                           nullptr, nullptr),
+              SQLITE_OK);
+    sqlite3_close(db);
+  }
+  store = EvaluationStore::Open(path_);
+  ASSERT_TRUE(store.ok());
+  (*store)->EnableGroupCommit({[&](const std::string& line) { log.push_back(line); }});
+  auto hit = (*store)->FindReusable("k1");
+  ASSERT_TRUE(hit.ok() && hit->has_value());
+  EXPECT_EQ((**hit).id(), "older");
+  EXPECT_DOUBLE_EQ((**hit).loads().cfy(), 0.005);
+  EXPECT_FALSE((*(*store)->GetEvaluation("newer")).has_value());
+  EXPECT_TRUE((*(*store)->GetEvaluation("older")).has_value());
+  ASSERT_FALSE(log.empty());
+  EXPECT_EQ(log[0], "store " + path_ +
+                        ": evaluation newer's stored result fails its checksum (changed since it "
+                        "was written): not reused, computed again");
+}
+
 TEST_F(StoreTest, ReusableLookupIgnoresCacheHitsAndInvalidated) {
   auto store = EvaluationStore::Open(path_);
   ASSERT_TRUE(store.ok());
