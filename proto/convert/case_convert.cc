@@ -1,5 +1,6 @@
 #include "proto/convert/case_convert.h"
 
+#include <algorithm>
 #include <cmath>
 #include <initializer_list>
 #include <map>
@@ -12,6 +13,8 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/strip.h"
 #include "server/trim/trim_runner.h"
+#include "worker/aero/actuator_model.h"
+#include "worker/aero/unsteady_model.h"
 
 namespace rotortrim::convert {
 namespace {
@@ -544,7 +547,95 @@ absl::StatusOr<std::vector<aero::RotorControls>> RotorControlsFromProto(
   return out;
 }
 
+namespace {
+
+absl::Status CheckCount(const std::string& field, long long n, long long max,
+                        const std::string& what) {
+  if (n > max) {
+    return Bad(field, absl::StrCat(n, " ", what, " is more than the limit of ", max));
+  }
+  return absl::OkStatus();
+}
+
+// The size limits (case_convert.h), from the request's raw sizes: cheap, and
+// before anything is built from them.
+absl::Status CheckSizeLimits(const v1::TrimRequest& r) {
+  const v1::Case& c = r.case_();
+  if (auto s = CheckCount("case.rotors", c.rotors_size(), kMaxRotors, "rotors"); !s.ok()) return s;
+  long long blades_total = 0;
+  for (int i = 0; i < c.rotors_size(); ++i) {
+    const v1::Rotor& rotor = c.rotors(i);
+    const std::string f = absl::StrCat("case.rotors[", i, "]");
+    if (auto s = CheckCount(f + ".blades", rotor.blades(), kMaxBlades, "blades"); !s.ok()) {
+      return s;
+    }
+    blades_total += std::max(rotor.blades(), 0);
+    if (auto s = CheckCount(f + ".airfoil_stations", rotor.airfoil_stations_size(),
+                            kMaxTableEntries, "airfoil stations");
+        !s.ok()) {
+      return s;
+    }
+    for (const auto& [name, table] : {std::pair{".chord_table_m", &rotor.chord_table_m()},
+                                      {".twist_table_deg", &rotor.twist_table_deg()}}) {
+      if (auto s = CheckCount(f + name, std::max(table->r_over_r_size(), table->value_size()),
+                              kMaxTableEntries, "table entries");
+          !s.ok()) {
+        return s;
+      }
+    }
+  }
+  if (auto s = CheckCount("controls", r.controls_size(), kMaxControls, "controls"); !s.ok()) {
+    return s;
+  }
+  if (auto s = CheckCount("targets", r.targets_size(), kMaxTargets, "targets"); !s.ok()) return s;
+  if (auto s = CheckCount("layers", r.layers_size(), kMaxLayers, "layers"); !s.ok()) return s;
+  for (int i = 0; i < r.layers_size(); ++i) {
+    const v1::Layer& l = r.layers(i);
+    const std::string f = absl::StrCat("layers[", i, "]");
+    if (l.model() == "actuator" || l.model().empty()) {
+      const long long radial = l.radial() > 0 ? l.radial() : aero::ActuatorOptions{}.radial;
+      const long long azimuthal =
+          l.azimuthal() > 0 ? l.azimuthal() : aero::ActuatorOptions{}.azimuthal;
+      const long long elements = radial * azimuthal * c.rotors_size();
+      if (auto s = CheckCount(f, elements, kMaxGridElements,
+                              "grid elements (radial x azimuthal x rotors)");
+          !s.ok()) {
+        return s;
+      }
+      if (l.sectional_loads()) {
+        if (auto s = CheckCount(f + ".sectional_loads", elements, kMaxSectionalElements,
+                                "sectional-load elements (radial x azimuthal x rotors)");
+            !s.ok()) {
+          return s;
+        }
+      }
+    } else if (l.model() == "unsteady") {
+      const aero::UnsteadyOptions d;
+      const v1::UnsteadySettings& u = l.unsteady();
+      const double dpsi = u.dpsi_deg() > 0 ? u.dpsi_deg() * kDeg : d.dpsi;
+      if (!(dpsi > 0) || !std::isfinite(dpsi)) continue;  // the model's own check names it
+      const double steps = std::ceil(2 * std::numbers::pi / dpsi);
+      const long long panels = u.span_panels() > 0 ? u.span_panels() : d.span_panels;
+      const long long revolutions =
+          u.wake_revolutions() > 0 ? u.wake_revolutions() : d.wake_revolutions;
+      const double elements =
+          static_cast<double>(blades_total) * (panels + 1) * revolutions * steps;
+      if (elements > static_cast<double>(kMaxWakeElements)) {
+        return Bad(f + ".unsteady",
+                   absl::StrCat(static_cast<long long>(elements),
+                                " wake elements (blades x (span panels + 1) x wake revolutions "
+                                "x steps per revolution) is more than the limit of ",
+                                kMaxWakeElements));
+      }
+    }
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
 absl::StatusOr<ValidatedRequest> ValidateRequest(const v1::TrimRequest& request) {
+  if (absl::Status s = CheckSizeLimits(request); !s.ok()) return s;
   ValidatedRequest out;
   auto spec = CaseFromProto(request.case_());
   if (!spec.ok()) return spec.status();

@@ -65,6 +65,23 @@ double DeadlineSeconds(const v1::Layer& layer);
 // The analytic test model's hold per evaluation (Layer.analytic_delay_ms).
 inline constexpr int kMaxAnalyticDelayMs = 3'600'000;
 
+// Size limits, checked before any work (a request past them is refused
+// naming the limit: without them one case could take trimd or every worker
+// past its memory, and again at every restart).
+inline constexpr int kMaxRotors = 16;
+inline constexpr int kMaxBlades = 64;
+inline constexpr int kMaxControls = 4 * kMaxRotors;  // every variable of every rotor
+inline constexpr int kMaxTargets = 6 * (kMaxRotors + 1);
+inline constexpr int kMaxLayers = 8;
+inline constexpr int kMaxTableEntries = 1000;  // radial tables, airfoil stations
+// actuator: radial x azimuthal elements of all rotors.
+inline constexpr long long kMaxGridElements = 10'000'000;
+// actuator with sectional loads: elements whose loads an evaluation returns.
+inline constexpr long long kMaxSectionalElements = 250'000;
+// unsteady: wake vortex elements kept (blades x (span panels + 1) x wake
+// revolutions x steps per revolution, all rotors).
+inline constexpr long long kMaxWakeElements = 250'000;
+
 // Models every worker can evaluate.
 inline constexpr std::array<const char*, 3> kKnownModels = {"actuator", "unsteady", "analytic"};
 

@@ -747,6 +747,57 @@ TEST_F(FaultTest, AStoredResultThatFailsItsChecksumIsComputedAgain) {
       << log;
 }
 
+// Requests past the size limits are refused at submit, naming the limit,
+// before anything is built from them (a 2,000-rotor case took trimd past
+// 2.4 GiB; 1,000 blades or dpsi 0.01 made workers run out of memory;
+// sectional loads on 3000 x 3000 elements overflowed the result message).
+TEST_F(FaultTest, OversizedRequestsAreRefusedBeforeAnyWork) {
+  StartTrimd();
+  auto refused = [&](const v1::TrimRequest& req, const std::string& expected) {
+    grpc::ClientContext ctx;
+    v1::SubmitTrimResponse resp;
+    const grpc::Status s = stub_->SubmitTrim(&ctx, req, &resp);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << expected;
+    EXPECT_NE(s.error_message().find(expected), std::string::npos) << s.error_message();
+  };
+  {
+    v1::TrimRequest req = AnalyticJob(0);
+    const v1::Rotor rotor = req.case_().rotors(0);
+    for (int i = 1; i < 2000; ++i) {
+      v1::Rotor* r = req.mutable_case_()->add_rotors();
+      *r = rotor;
+      r->set_name("r" + std::to_string(i));
+      for (const char* var : {"theta0", "theta1c", "theta1s", "shaft"}) {
+        req.add_controls()->set_name(r->name() + "." + var);
+      }
+    }
+    refused(req, "case.rotors: 2000 rotors is more than the limit of 16");
+  }
+  v1::TrimRequest unsteady = AnalyticJob(0);
+  unsteady.mutable_layers(0)->set_model("unsteady");
+  {
+    v1::TrimRequest req = unsteady;
+    req.mutable_case_()->mutable_rotors(0)->set_blades(1000);
+    refused(req, "case.rotors[0].blades: 1000 blades is more than the limit of 64");
+  }
+  {
+    v1::TrimRequest req = unsteady;
+    req.mutable_layers(0)->mutable_unsteady()->set_dpsi_deg(0.01);
+    refused(req, "layers[0].unsteady: ");
+    refused(req,
+            "wake elements (blades x (span panels + 1) x wake revolutions x steps per "
+            "revolution) is more than the limit of 250000");
+  }
+  {
+    v1::TrimRequest req = AnalyticJob(0);
+    req.mutable_layers(0)->set_model("actuator");
+    req.mutable_layers(0)->set_radial(3000);
+    req.mutable_layers(0)->set_azimuthal(3000);
+    req.mutable_layers(0)->set_sectional_loads(true);
+    refused(req, "layers[0].sectional_loads: 9000000 sectional-load elements");
+  }
+}
+
 // A worker that answers with an error: the attempt is recorded with the
 // worker's message and the evaluation is dispatched again, up to 3 attempts;
 // when every attempt fails the job fails with that message.
