@@ -373,6 +373,23 @@ absl::Status JobManager::ResumeUnfinished() {
     state->job.set_status(v1::JOB_STATUS_QUEUED);
     state->job.set_message("resumed after a trimd restart");
     state->resumed = true;
+    // A job during whose resume trimd died before it made progress may be
+    // what kills trimd: after one such retry it fails instead of taking
+    // trimd down at every start.
+    if (absl::StatusOr<int> resumes = store_->MarkResumed(id); !resumes.ok()) {
+      return resumes.status();
+    } else if (*resumes > kMaxUncleanResumes) {
+      state->job.set_status(v1::JOB_STATUS_FAILED);
+      state->job.set_message(
+          "failed: trimd stopped unexpectedly while this job ran and again while it was "
+          "resumed, before it made progress (it may be what stops trimd: check its size and "
+          "its models' logs); submit it again to retry (its finished evaluations are reused)");
+      state->job.set_finished_unix_us(NowUs());
+      Checked(store_->PutJob(state->job), "job " + id);
+      Checked(store_->ClearResumed(id), "job " + id);
+      std::cerr << "trimd: job " << id << ": " << state->job.message() << "\n";
+      continue;
+    }
     if (const std::string& hint = state->job.request().hint_job_id(); !hint.empty()) {
       (void)SeedHints(hint, state.get());  // hints only: a failure changes no result
     }
@@ -399,6 +416,8 @@ void JobManager::Shutdown() {
   {
     std::lock_guard lock(mu_);
     for (auto& [id, s] : jobs_) {
+      // A clean stop: the next trimd's resume of this job is no crash retry.
+      if (s->resumed) Checked(store_->ClearResumed(id), "job " + id);
       // Jobs that never ran: wake anyone waiting for their end.
       std::lock_guard job_lock(s->mu);
       s->finished = true;
@@ -631,6 +650,9 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
       --state->in_flight;
     }
     if (r.ok()) {
+      if (state->resumed && !state->progressed.exchange(true)) {
+        Checked(store_->ClearResumed(state->job.id()), "job " + state->job.id());
+      }
       Finished(state, *e, false);
     } else {
       std::lock_guard lock(state->mu);

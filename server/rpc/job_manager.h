@@ -49,7 +49,10 @@ class JobManager {
   // per-evaluation events are left out (and do not wake the watcher).
   absl::Status Watch(const std::string& id, const std::function<bool(const v1::JobEvent&)>& emit,
                      const std::function<bool()>& stop, bool summary_only = false);
-  // Starts again every job the store has as queued or running.
+  // Starts again every job the store has as queued or running; one that
+  // trimd already died resuming more than kMaxUncleanResumes times in a row
+  // (before it made progress) fails instead.
+  static constexpr int kMaxUncleanResumes = 1;
   absl::Status ResumeUnfinished();
   // Stops all job threads; running jobs stay "running" in the store so that
   // the next trimd resumes them.
@@ -71,6 +74,7 @@ class JobManager {
     int next_eval = 0;
     std::atomic<bool> cancel{false};
     bool resumed = false;                   // restarted from the store: replay its own rows
+    std::atomic<bool> progressed{false};    // resumed, and computed an evaluation since
     std::set<std::string> waiting_noticed;  // models a KIND_WAITING event was sent for
     // Finished evaluations of external layers (layer, the id of the run that
     // computed it, controls): the restart hints of external solvers.

@@ -168,8 +168,10 @@ CREATE TABLE IF NOT EXISTS evaluation_attempts (
 
 // v3: each finished result's SHA-256 (ResultChecksum), verified on reuse;
 // rows of older stores get theirs in the migration (BackfillChecksums).
+// Also the resumes of a job that ended in an unclean stop (MarkResumed).
 constexpr const char* kMigrationV3 = R"sql(
 ALTER TABLE evaluations ADD COLUMN result_sha256 TEXT NOT NULL DEFAULT '';
+ALTER TABLE jobs ADD COLUMN unclean_resumes INTEGER NOT NULL DEFAULT 0;
 )sql";
 
 constexpr const char* kMigrations[] = {kSchemaV1, kMigrationV2, kMigrationV3};
@@ -488,6 +490,32 @@ absl::StatusOr<std::vector<std::string>> EvaluationStore::UnfinishedJobIds() {
   std::vector<std::string> ids;
   while (s.Step() == SQLITE_ROW) ids.push_back(s.Text(0));
   return ids;
+}
+
+absl::StatusOr<int> EvaluationStore::MarkResumed(const std::string& job_id) {
+  absl::Status w = Write([this, job_id]() -> absl::Status {
+    Stmt s(db_, "UPDATE jobs SET unclean_resumes = unclean_resumes + 1 WHERE id = ?1");
+    if (auto st = s.status(); !st.ok()) return st;
+    s.Bind(1, job_id);
+    return s.Run();
+  });
+  if (!w.ok()) return w;
+  Flush();  // committed before the job runs: a crash in it is then counted
+  std::lock_guard lock(mu_);
+  Stmt s(db_, "SELECT unclean_resumes FROM jobs WHERE id = ?1");
+  if (auto st = s.status(); !st.ok()) return st;
+  s.Bind(1, job_id);
+  if (s.Step() != SQLITE_ROW) return absl::NotFoundError(absl::StrCat("job '", job_id, "'"));
+  return static_cast<int>(s.Int(0));
+}
+
+absl::Status EvaluationStore::ClearResumed(const std::string& job_id) {
+  return Write([this, job_id]() -> absl::Status {
+    Stmt s(db_, "UPDATE jobs SET unclean_resumes = 0 WHERE id = ?1 AND unclean_resumes != 0");
+    if (auto st = s.status(); !st.ok()) return st;
+    s.Bind(1, job_id);
+    return s.Run();
+  });
 }
 
 absl::Status EvaluationStore::RecordIteration(const std::string& job_id,

@@ -92,6 +92,14 @@ class EvaluationStore {
   // Jobs whose status is queued or running (to resume after a restart).
   absl::StatusOr<std::vector<std::string>> UnfinishedJobIds();
 
+  // A job is being resumed after a restart: counts it (committed before
+  // the call returns) and returns how many resumes in a row have not been
+  // followed by progress or a clean stop (ClearResumed), this one included.
+  absl::StatusOr<int> MarkResumed(const std::string& job_id);
+  // The job made progress (a newly computed evaluation, its end) or trimd
+  // stopped cleanly: its resumes no longer count as crashes.
+  absl::Status ClearResumed(const std::string& job_id);
+
   absl::Status RecordIteration(const std::string& job_id, const v1::IterationRecord& record);
 
   // Evaluations: insert at dispatch, update at finish (same id).

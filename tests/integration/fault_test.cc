@@ -798,6 +798,48 @@ TEST_F(FaultTest, OversizedRequestsAreRefusedBeforeAnyWork) {
   }
 }
 
+// A job that trimd dies running, and dies again resuming before the job
+// made progress, may be what kills trimd: the next start fails it instead of
+// resuming it a third time. A clean stop or progress resets the count.
+TEST_F(FaultTest, AJobTrimdDiesResumingTwiceInARowFailsInsteadOfResumingAgain) {
+  StartTrimd();
+  StartWorker("w");
+  WaitWorkers(1);
+  v1::TrimRequest req = AnalyticJob(3'600'000);  // the first evaluation never ends
+  req.set_no_reuse(true);
+  const std::string id = Submit(req);
+  auto kill_at_first_dispatch = [&] {
+    Watch(id, [&](const v1::JobEvent& e) {
+      return e.kind() != v1::JobEvent::KIND_EVALUATION_DISPATCHED;  // stop there
+    });
+    trimd_->Signal(SIGKILL);
+    trimd_->Wait();
+  };
+  kill_at_first_dispatch();  // while it ran
+  const std::string port = addr_.substr(addr_.rfind(':') + 1);
+  StartTrimd("127.0.0.1:" + port);  // the worker reconnects to the same address
+  EXPECT_EQ(Get(id).status(), v1::JOB_STATUS_RUNNING);
+  kill_at_first_dispatch();  // while it was resumed, before any progress
+  StartTrimd("127.0.0.1:" + port);
+  const v1::Job job = Get(id);
+  EXPECT_EQ(job.status(), v1::JOB_STATUS_FAILED);
+  EXPECT_NE(job.message().find("trimd stopped unexpectedly while this job ran and again while "
+                               "it was resumed"),
+            std::string::npos)
+      << job.message();
+  // A clean stop does not count: a job stopped with SIGTERM is resumed.
+  const std::string other = Submit(req);
+  Watch(other, [&](const v1::JobEvent& e) {
+    return e.kind() != v1::JobEvent::KIND_EVALUATION_DISPATCHED;
+  });
+  for (int restart = 0; restart < 3; ++restart) {
+    trimd_->Signal(SIGTERM);
+    ASSERT_EQ(trimd_->Wait(), 0);
+    StartTrimd("127.0.0.1:" + port);
+    EXPECT_NE(Get(other).status(), v1::JOB_STATUS_FAILED) << restart;
+  }
+}
+
 // A worker that answers with an error: the attempt is recorded with the
 // worker's message and the evaluation is dispatched again, up to 3 attempts;
 // when every attempt fails the job fails with that message.
