@@ -746,7 +746,6 @@ void JobManager::Run(std::shared_ptr<JobState> state) {
                                       const std::vector<trim::PointRequest>& batch)
       -> absl::StatusOr<std::vector<trim::PointLoads>> {
     WaitForStore(s);  // no evaluation starts that the store cannot record
-    if (s.cancel || shutdown_) return absl::CancelledError("job cancelled");
     auto latch = std::make_shared<BatchLatch>();
     latch->pending = static_cast<int>(batch.size());
     latch->results.assign(batch.size(), absl::UnknownError("not evaluated"));
