@@ -371,6 +371,7 @@ nlohmann::ordered_json WorkersToJson(const std::vector<v1::WorkerInfo>& workers)
                    {"models", std::vector<std::string>(w.models().begin(), w.models().end())},
                    {"busy", w.busy()},
                    {"quarantined", w.quarantined()},
+                   {"draining", w.draining()},
                    {"evaluations_done", w.evaluations_done()},
                    {"build_id", w.build_id()},
                    {"peer", w.peer()},
@@ -383,10 +384,12 @@ nlohmann::ordered_json WorkersToJson(const std::vector<v1::WorkerInfo>& workers)
 std::string WorkersToTable(const std::vector<v1::WorkerInfo>& workers) {
   std::vector<std::vector<std::string>> rows;
   for (const auto& w : workers) {
-    rows.push_back({w.name(), absl::StrCat(w.ranks()), absl::StrJoin(w.models(), ","),
-                    w.busy()          ? absl::StrCat("busy ", w.evaluation_id())
-                    : w.quarantined() ? std::string("quarantined")
-                                      : std::string("idle"),
+    std::string state = w.busy()          ? absl::StrCat("busy ", w.evaluation_id())
+                        : w.quarantined() ? std::string("quarantined")
+                                          : std::string("idle");
+    // Stopping: it finishes what it holds and takes nothing new.
+    if (w.draining()) state = w.busy() ? absl::StrCat("draining, ", state) : "draining";
+    rows.push_back({w.name(), absl::StrCat(w.ranks()), absl::StrJoin(w.models(), ","), state,
                     absl::StrCat(w.evaluations_done()), w.build_id(), w.peer()});
   }
   std::string out = Table({"name", "ranks", "models", "state", "done", "build", "peer"}, rows);

@@ -16,6 +16,10 @@ int64_t NowUs() {
 // assignment: the delay before a cancellation of a running assignment is
 // read (the issue allows a second), and the idle thread's wake-up rate.
 constexpr std::chrono::milliseconds kTakeOverPeriod{50};
+constexpr std::chrono::seconds kHeartbeatPeriod{1};
+// How long a drained session waits for the coordinator to close the stream
+// it half-closed before it cancels it.
+constexpr std::chrono::seconds kCloseTimeout{10};
 }  // namespace
 
 CoordinatorSession::~CoordinatorSession() {
@@ -34,11 +38,41 @@ grpc::Status CoordinatorSession::Serve(RunFn run) {
   stub_ = v1::TrimCoordinator::NewStub(grpc::CreateCustomChannel(
       options_.coordinator,
       options_.credentials ? options_.credentials : grpc::InsecureChannelCredentials(), args));
+  idle_since_ = std::chrono::steady_clock::now();
+  // Heartbeats; also ends an idle session (--idle-exit) and a drained one
+  // whose coordinator does not close the stream.
   heartbeat_ = std::thread([this] {
+    using Clock = std::chrono::steady_clock;
+    const bool idle_exit = options_.idle_exit.count() > 0;
     std::unique_lock lock(mu_);
+    Clock::time_point next_beat = Clock::now() + kHeartbeatPeriod;
     while (!stopping_) {
-      stop_cv_.wait_for(lock, std::chrono::seconds(1), [&] { return stopping_; });
+      const auto idle = [&] { return idle_exit && !draining_ && !running_ && queue_.empty(); };
+      Clock::time_point wake = next_beat;
+      if (idle()) wake = std::min(wake, idle_since_ + options_.idle_exit);
+      stop_cv_.wait_until(lock, wake, [&] { return stopping_; });
       if (stopping_) break;
+      const Clock::time_point now = Clock::now();
+      if (closing_) {
+        if (now - closing_since_ >= kCloseTimeout) {
+          lock.unlock();
+          Stop();
+          lock.lock();
+        }
+        next_beat = now + kHeartbeatPeriod;
+        continue;
+      }
+      if (idle() && now - idle_since_ >= options_.idle_exit) {
+        std::cerr << "trim-worker " << options_.name << ": no assignment for "
+                  << std::chrono::duration<double>(options_.idle_exit).count()
+                  << " s (--idle-exit): exiting\n";
+        lock.unlock();
+        Drain(/*hand_back=*/false);
+        lock.lock();
+        continue;
+      }
+      if (now < next_beat) continue;
+      next_beat = now + kHeartbeatPeriod;
       lock.unlock();
       v1::WorkerMessage m;
       m.mutable_heartbeat()->set_unix_us(NowUs());
@@ -82,10 +116,24 @@ void CoordinatorSession::Role(bool may_run) {
     }
     if (TakeCancellationLocked(*a)) continue;  // cancelled before it started
     running_ = true;
+    current_ = &*a;
     lock.unlock();
-    SendResult(*a, run_(*a));
+    const v1::EvaluationResult result = run_(*a);
+    lock.lock();
+    // Handed back: the coordinator has dispatched it again; the cancelled
+    // run's answer is not sent.
+    const bool handed_back = draining_ && hand_back_;
+    lock.unlock();
+    if (!handed_back) SendResult(*a, result);
     lock.lock();
     running_ = false;
+    current_ = nullptr;
+    idle_since_ = std::chrono::steady_clock::now();
+    if (draining_) {
+      lock.unlock();
+      EndDrain();
+      lock.lock();
+    }
   }
 }
 
@@ -110,6 +158,7 @@ std::optional<v1::Assignment> CoordinatorSession::ReadUntilAssignment(
     lock.lock();
     backoff_ = std::chrono::milliseconds(100);  // the coordinator answered
     if (msg.has_assignment()) {
+      if (draining_) continue;  // sent before the drain was read: handed back by trimd
       if (may_run && !running_) return std::move(*msg.mutable_assignment());
       queue_.push_back(std::move(*msg.mutable_assignment()));
       cv_.notify_all();
@@ -139,6 +188,7 @@ bool CoordinatorSession::Connect() {
   {
     std::lock_guard w(write_mu_);
     stream_ = std::move(stream);
+    writes_done_ = false;
   }
   v1::WorkerMessage hello;
   v1::WorkerHello* h = hello.mutable_hello();
@@ -155,19 +205,24 @@ bool CoordinatorSession::Connect() {
 void CoordinatorSession::Disconnect() {
   std::unique_ptr<grpc::ClientContext> context;  // outlives the stream
   std::unique_ptr<Stream> stream;
+  bool writes_done = false;
   {
     std::lock_guard w(write_mu_);
     context = std::move(context_);
     stream = std::move(stream_);
+    writes_done = writes_done_;
+    writes_done_ = false;
   }
   grpc::Status status;
   if (stream != nullptr) {
-    stream->WritesDone();
+    if (!writes_done) stream->WritesDone();
     status = stream->Finish();
   }
   std::unique_lock lock(mu_);
   queue_.clear();  // the coordinator re-queues what this session held
-  if (options_.exit_on_disconnect) stopping_ = true;
+  // A draining session does not come back: what it ran is delivered, or
+  // the coordinator re-queues it.
+  if (options_.exit_on_disconnect || draining_) stopping_ = true;
   if (status.error_code() == grpc::StatusCode::UNAUTHENTICATED) {
     refused_ = status;  // another attempt would be refused too
     stopping_ = true;
@@ -185,7 +240,52 @@ void CoordinatorSession::Disconnect() {
 
 bool CoordinatorSession::Write(const v1::WorkerMessage& m) {
   std::lock_guard lock(write_mu_);
-  return stream_ != nullptr && stream_->Write(m);
+  return stream_ != nullptr && !writes_done_ && stream_->Write(m);
+}
+
+void CoordinatorSession::Drain(bool hand_back) {
+  bool idle = false;
+  {
+    // Held across the write: the drain goes out before the half-close
+    // (EndDrain) and before any later result.
+    std::lock_guard w(write_mu_);
+    v1::WorkerMessage m;
+    v1::Drain* drain = m.mutable_drain();
+    {
+      std::lock_guard lock(mu_);
+      if (draining_ || stopping_) return;
+      draining_ = true;
+      hand_back_ = hand_back;
+      queue_.clear();  // the coordinator hands these back
+      drain->set_hand_back(hand_back);
+      if (running_) {
+        drain->set_evaluation_id(current_->evaluation_id());
+        drain->set_attempt(current_->attempt());
+        if (hand_back) cancelled_.emplace(current_->evaluation_id(), current_->attempt());
+      }
+      idle = !running_;
+    }
+    if (stream_ != nullptr && !writes_done_) stream_->Write(m);
+  }
+  cv_.notify_all();
+  if (idle) EndDrain();
+}
+
+void CoordinatorSession::EndDrain() {
+  {
+    std::lock_guard w(write_mu_);
+    if (stream_ != nullptr) {
+      if (writes_done_) return;  // already closing
+      writes_done_ = true;
+      if (stream_->WritesDone()) {
+        std::lock_guard lock(mu_);
+        closing_ = true;
+        closing_since_ = std::chrono::steady_clock::now();
+        return;
+      }
+    }
+  }
+  Stop();  // no stream (or a broken one): nothing to close in order
 }
 
 bool CoordinatorSession::TakeCancellationLocked(const v1::Assignment& a) {

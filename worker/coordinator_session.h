@@ -10,10 +10,17 @@
 // within 50 ms, to read cancellations. Assignments never run concurrently:
 // one that arrives while the other thread is still running (a deadline
 // re-dispatch) waits in a queue for it.
+//
+// Drain (SIGTERM, --idle-exit): the session tells the coordinator (a Drain
+// message naming the evaluation it runs), runs nothing it reads afterwards,
+// delivers the running evaluation's result (or, handing back, cancels it and
+// sends nothing), then half-closes the stream and ends once the coordinator
+// has closed it, so every message sent before is read.
 #pragma once
 
 #include <grpcpp/grpcpp.h>
 
+#include <chrono>
 #include <condition_variable>
 #include <deque>
 #include <functional>
@@ -46,6 +53,8 @@ struct SessionOptions {
   // thread level allows MPI calls from it, or the job has one rank). If
   // false, only the thread that called Serve() runs assignments.
   bool run_on_any_thread = true;
+  // Drain and end after this long without an assignment (0: never).
+  std::chrono::milliseconds idle_exit{0};
 };
 
 class CoordinatorSession {
@@ -66,6 +75,11 @@ class CoordinatorSession {
   bool IsCancelled(const v1::Assignment& assignment);
   // Asks the session to end (any thread, idempotent, does not block).
   void Stop();
+  // Takes no more assignments and tells the coordinator; Serve() returns once
+  // the running assignment's result is sent, or at once with `hand_back`
+  // (the running assignment is cancelled and the coordinator dispatches it
+  // elsewhere). Any thread, does not block on the run; the first call counts.
+  void Drain(bool hand_back);
 
  private:
   using Stream = grpc::ClientReaderWriter<v1::WorkerMessage, v1::CoordinatorMessage>;
@@ -82,6 +96,10 @@ class CoordinatorSession {
   // Ends the current stream (lock not held); waits the backoff unless stopping.
   void Disconnect();
   bool Write(const v1::WorkerMessage& m);
+  // The drain has nothing left to deliver: half-close the stream (the reading
+  // thread ends the session when the coordinator closes it), or stop at once
+  // when there is none. Lock not held.
+  void EndDrain();
   void SendResult(const v1::Assignment& assignment, const v1::EvaluationResult& result);
   // Consumes a cancellation of this dispatch (or of every dispatch) if one
   // was read. Lock held.
@@ -101,7 +119,13 @@ class CoordinatorSession {
   std::deque<v1::Assignment> queue_;  // read while the other thread was running one
   std::set<std::pair<std::string, int>> cancelled_;  // (evaluation id, attempt; 0: any)
   bool stopping_ = false;
-  grpc::Status refused_;  // why the coordinator refused the session
+  grpc::Status refused_;                              // why the coordinator refused the session
+  const v1::Assignment* current_ = nullptr;           // the running one, while running_
+  std::chrono::steady_clock::time_point idle_since_;  // last run ended (or start)
+  bool draining_ = false;                             // Drain() called
+  bool hand_back_ = false;
+  bool closing_ = false;  // drained, stream half-closed: waiting for the coordinator
+  std::chrono::steady_clock::time_point closing_since_;
   std::chrono::milliseconds backoff_{100};
 
   // The current stream. Created and destroyed only by the thread holding the
@@ -110,6 +134,7 @@ class CoordinatorSession {
   std::mutex write_mu_;
   std::unique_ptr<grpc::ClientContext> context_;
   std::unique_ptr<Stream> stream_;
+  bool writes_done_ = false;  // WritesDone() called on stream_
 };
 
 }  // namespace rotortrim::worker

@@ -2,7 +2,11 @@
 // assignments; each is broadcast to every rank, every rank computes its
 // share, partial loads are reduced, and rank 0 returns the result.
 //   mpirun -np K trim-worker --coordinator HOST:PORT [--name NAME]
-//                            [--external NAME=COMMAND ...]
+//                            [--external NAME=COMMAND ...] [--idle-exit SECONDS]
+//                            [--drain-hand-back]
+// SIGTERM or SIGINT on rank 0 drains the worker: it finishes its evaluation
+// (or, with --drain-hand-back, gives it back to trimd at once), takes no new
+// one and exits 0; a second signal stops it at once.
 // External flow solvers (docs/external_solvers.md) run on rank 0 only, as
 // commands that start their own (parallel) jobs.
 #include <mpi.h>
@@ -10,7 +14,10 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <atomic>
+#include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -36,7 +43,8 @@ void RunCommand(const std::string& command, const rotortrim::aero::Partition& pa
 
 int main(int argc, char** argv) {
   // Block termination signals in every thread; a dedicated thread on rank 0
-  // turns them into an orderly stop broadcast to all ranks.
+  // turns them into a drain (the first) or a stop (the second), then an
+  // orderly stop broadcast to all ranks.
   sigset_t sigs;
   sigemptyset(&sigs);
   sigaddset(&sigs, SIGINT);
@@ -82,6 +90,15 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--keep-external-dirs", external.keep_directories,
                "keep each external evaluation's directory after a success too");
+  std::string idle_exit_text;
+  app.add_option("--idle-exit", idle_exit_text,
+                 "exit (status 0) after SECONDS without an assignment, e.g. to release an "
+                 "allocation that has no work (default: never)")
+      ->type_name("SECONDS");
+  bool drain_hand_back = false;
+  app.add_flag("--drain-hand-back", drain_hand_back,
+               "on SIGTERM/SIGINT, cancel the running evaluation and hand it back to trimd at "
+               "once (default: finish it and deliver its result, then exit)");
   rotortrim::ChannelSecurityFlags security_flags;
   rotortrim::AddChannelSecurityFlags(app, &security_flags);
   try {
@@ -90,6 +107,22 @@ int main(int argc, char** argv) {
     if (mpi.rank() == 0) app.exit(e);
     MPI_Finalize();
     return e.get_exit_code() == 0 ? 0 : 2;
+  }
+  // 30 days, as the longest deadline (convert::DeadlineSeconds's bound).
+  constexpr double kMaxIdleExitSeconds = 30 * 86400.0;
+  double idle_exit_s = 0;
+  if (app.count("--idle-exit") > 0) {
+    char* end = nullptr;
+    idle_exit_s = std::strtod(idle_exit_text.c_str(), &end);
+    const bool number = end != idle_exit_text.c_str() && *end == '\0';
+    if (!number || !(idle_exit_s > 0 && idle_exit_s <= kMaxIdleExitSeconds)) {
+      if (mpi.rank() == 0) {
+        std::cerr << "trim-worker: --idle-exit: " << idle_exit_text << ": must be in (0, "
+                  << static_cast<int64_t>(kMaxIdleExitSeconds) << "] s\n";
+      }
+      MPI_Finalize();
+      return 2;
+    }
   }
   for (const std::string& flag : external_flags) {
     absl::StatusOr<rotortrim::worker::ExternalSolver> solver =
@@ -141,11 +174,26 @@ int main(int argc, char** argv) {
     o.credentials = security->credentials;
     o.exit_on_disconnect = exit_on_disconnect;
     o.run_on_any_thread = mpi.size() == 1 || provided >= MPI_THREAD_SERIALIZED;
+    o.idle_exit = std::chrono::milliseconds(static_cast<int64_t>(idle_exit_s * 1000));
     rotortrim::worker::CoordinatorSession session(o);
+    std::atomic<bool> served{false};
     std::thread signal_thread([&] {
-      int sig = 0;
-      sigwait(&sigs, &sig);
-      session.Stop();
+      for (int received = 0;; ++received) {
+        int sig = 0;
+        sigwait(&sigs, &sig);
+        if (served) return;  // woken by the pthread_kill below
+        if (received == 0) {
+          std::cerr << "trim-worker " << name << ": " << strsignal(sig) << ": "
+                    << (drain_hand_back ? "handing back its evaluation"
+                                        : "finishing its evaluation (if any)")
+                    << ", taking no new one, then exiting; signal again to stop at once\n";
+          session.Drain(drain_hand_back);
+        } else {
+          std::cerr << "trim-worker " << name << ": " << strsignal(sig) << " again: stopping\n";
+          session.Stop();
+          return;
+        }
+      }
     });
     // Each assignment: broadcast to the other ranks (which parse these bytes,
     // serialized from a valid message) and computed by all.
@@ -160,6 +208,7 @@ int main(int argc, char** argv) {
     });
     mpi.Broadcast(std::nullopt);  // the other ranks stop
     // The signal thread may still be in sigwait if the stop came otherwise.
+    served = true;
     pthread_kill(signal_thread.native_handle(), SIGTERM);
     signal_thread.join();
     if (!refused.ok()) {

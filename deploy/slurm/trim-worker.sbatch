@@ -23,8 +23,11 @@
 # external-JOBID under the submit directory).
 #
 # At the time limit Slurm sends TERM 120 s early (--signal below); the worker
-# then stops in order, and trimd gives its unfinished evaluations to the other
-# workers. Resubmit (or use an array) to keep the pool at strength.
+# then drains: it finishes its evaluation, takes no new one and exits 0
+# (ROTORTRIM_DRAIN_HAND_BACK=1: it hands the evaluation back to trimd at once
+# instead). `scancel --signal=TERM JOBID` drains it by hand. ROTORTRIM_IDLE_EXIT
+# (seconds) ends a worker that has had no assignment for that long, releasing
+# the allocation. Resubmit (or use an array) to keep the pool at strength.
 #SBATCH --job-name=trim-worker
 #SBATCH --ntasks=4
 #SBATCH --time=12:00:00
@@ -42,20 +45,23 @@ fi
 : "${TRIMD:?set TRIMD=HOST:PORT (or TRIMD_FILE) of the trimd to serve: sbatch --export=ALL,TRIMD=...}"
 BIN=${ROTORTRIM_BIN:-${SLURM_SUBMIT_DIR:-$PWD}/build/bin}
 NAME="slurm-${SLURM_JOB_ID:-local}${SLURM_ARRAY_TASK_ID:+-$SLURM_ARRAY_TASK_ID}"
+flags=()
+if [ -n "${ROTORTRIM_IDLE_EXIT:-}" ]; then flags+=(--idle-exit "$ROTORTRIM_IDLE_EXIT"); fi
+if [ "${ROTORTRIM_DRAIN_HAND_BACK:-0}" = 1 ]; then flags+=(--drain-hand-back); fi
 
 if [ -n "${ROTORTRIM_EXTERNAL:-}" ]; then
   args=()
   while IFS= read -r solver; do
     [ -n "$solver" ] && args+=(--external "$solver")
   done <<< "$ROTORTRIM_EXTERNAL"
-  "$BIN/trim-worker" --coordinator "$TRIMD" --name "$NAME" "${args[@]}" \
+  "$BIN/trim-worker" --coordinator "$TRIMD" --name "$NAME" "${args[@]}" ${flags[@]+"${flags[@]}"} \
     --external-dir "${ROTORTRIM_EXTERNAL_DIR:-${SLURM_SUBMIT_DIR:-$PWD}/external-${SLURM_JOB_ID:-local}}" &
 else
   srun --mpi="${ROTORTRIM_SRUN_MPI:-pmix}" --kill-on-bad-exit=1 \
-    "$BIN/trim-worker" --coordinator "$TRIMD" --name "$NAME" &
+    "$BIN/trim-worker" --coordinator "$TRIMD" --name "$NAME" ${flags[@]+"${flags[@]}"} &
 fi
 step=$!
-# TERM (time limit, scancel) reaches this shell: pass it to the job step,
-# whose rank 0 stops the worker in order.
+# TERM at the time limit reaches this shell: pass it to the job step, whose
+# rank 0 drains the worker (`scancel --signal=TERM` signals the step itself).
 trap 'kill -TERM "$step" 2>/dev/null || true' TERM INT
 wait "$step" || wait "$step"

@@ -87,7 +87,8 @@ void WorkerPool::EndAttemptLocked(Worker& w, const std::string& outcome, const s
   w.info.clear_evaluation_id();
   AttemptEnd end{q.attempts, w.info, w.dispatched_us, NowUs(), outcome, message};
   if (q.task.on_attempt) d.calls.push_back([cb = q.task.on_attempt, end] { cb(end); });
-  if (outcome != "cancelled") q.tried.insert(w.id);
+  if (outcome != "cancelled" && outcome != "handed back") q.tried.insert(w.id);
+  if (outcome == "handed back") ++q.handed_back;  // not the worker's fault: not counted
   if (outcome == "deadline") {
     // It may be stopped or stuck: nothing more goes to it until it answers.
     w.quarantined = true;
@@ -96,7 +97,8 @@ void WorkerPool::EndAttemptLocked(Worker& w, const std::string& outcome, const s
                                               q.task.assignment.evaluation_id(), " (", message,
                                               "); sent nothing until it answers"));
   }
-  if (retry && outcome != "cancelled" && !shutdown_ && q.attempts < options_.max_attempts) {
+  const int counted = q.attempts - q.handed_back;
+  if (retry && outcome != "cancelled" && !shutdown_ && counted < options_.max_attempts) {
     queue_.push_front(std::move(q));  // retried first, on another worker if one offers it
     return;
   }
@@ -104,8 +106,8 @@ void WorkerPool::EndAttemptLocked(Worker& w, const std::string& outcome, const s
       outcome == "cancelled"
           ? std::string("cancelled")
           : absl::StrCat("evaluation ", q.task.assignment.evaluation_id(), " ", outcome, " on ",
-                         w.info.name(), " (attempt ", q.attempts, " of ", options_.max_attempts,
-                         ")", message.empty() ? "" : ": ", message,
+                         w.info.name(), " (attempt ", counted, " of ", options_.max_attempts, ")",
+                         message.empty() ? "" : ": ", message,
                          retry ? "" : " (not retried: the model reported the failure as final)");
   const absl::Status status =
       outcome == "cancelled" ? absl::CancelledError(why) : absl::UnavailableError(why);
@@ -129,6 +131,32 @@ void WorkerPool::OnHeartbeat(int64_t worker_id) {
   std::lock_guard lock(mu_);
   auto it = workers_.find(worker_id);
   if (it != workers_.end()) it->second.last_seen = Clock::now();
+}
+
+void WorkerPool::OnDrain(int64_t worker_id, const v1::Drain& drain) {
+  Deferred d;
+  {
+    std::lock_guard lock(mu_);
+    auto it = workers_.find(worker_id);
+    if (it == workers_.end()) return;
+    Worker& w = it->second;
+    w.last_seen = Clock::now();
+    w.draining = true;
+    w.info.set_draining(true);
+    const bool keeps = !drain.hand_back() && w.busy &&
+                       w.current.task.assignment.evaluation_id() == drain.evaluation_id() &&
+                       w.current.attempts == drain.attempt();
+    if (w.busy && !keeps) {
+      // Given back by the worker, or sent to it after it stopped taking
+      // work (before its drain was read): it will not run it.
+      EndAttemptLocked(w, "handed back",
+                       drain.hand_back() ? "worker draining: handed back"
+                                         : "worker draining: sent after it stopped taking work",
+                       d);
+    }
+    MatchLocked(d);
+  }
+  d.Run();
 }
 
 void WorkerPool::OnResult(int64_t worker_id, const v1::EvaluationResult& result) {
@@ -182,7 +210,7 @@ void WorkerPool::Submit(EvalTask task) {
         cb(absl::CancelledError("job cancelled"), v1::WorkerInfo{});
       });
     } else {
-      queue_.push_back({std::move(task), 0, {}});
+      queue_.push_back({std::move(task), 0, 0, {}});
       MatchLocked(d);
     }
   }
@@ -275,7 +303,7 @@ bool WorkerPool::WaitForWorkers(int n, std::chrono::milliseconds timeout) {
 bool WorkerPool::WaitsForAnotherLocked(const Queued& q, int64_t worker_id) const {
   if (!q.tried.count(worker_id)) return false;
   for (const auto& [id, other] : workers_) {
-    if (id != worker_id && !other.quarantined && !q.tried.count(id) &&
+    if (id != worker_id && !other.quarantined && !other.draining && !q.tried.count(id) &&
         other.models.count(q.task.model)) {
       return true;
     }
@@ -286,7 +314,7 @@ bool WorkerPool::WaitsForAnotherLocked(const Queued& q, int64_t worker_id) const
 void WorkerPool::MatchLocked(Deferred& d) {
   if (shutdown_) return;
   for (auto& [id, w] : workers_) {
-    if (w.busy || w.quarantined) continue;
+    if (w.busy || w.quarantined || w.draining) continue;
     for (auto it = queue_.begin(); it != queue_.end(); ++it) {
       if (!w.models.count(it->task.model)) continue;
       if (WaitsForAnotherLocked(*it, id)) continue;

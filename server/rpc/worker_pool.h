@@ -6,7 +6,9 @@
 // `max_attempts` dispatches are used up. A retry goes to a worker that has
 // not yet had the evaluation whenever a connected one offers its model, and a
 // worker that misses a deadline is quarantined (sent nothing) until it answers
-// again: a hung worker does not get every retry. A built-in model offered at another
+// again: a hung worker does not get every retry. A worker that drains
+// (stopping: SIGTERM, idle exit) is sent nothing more; the dispatch it hands
+// back goes to another worker without counting an attempt. A built-in model offered at another
 // revision than the coordinator's (worker/aero/model_revision.h) is refused:
 // the worker is not sent its evaluations. Thread-safe.
 #pragma once
@@ -34,7 +36,7 @@ struct AttemptEnd {
   v1::WorkerInfo worker;
   int64_t dispatched_us = 0;
   int64_t finished_us = 0;
-  std::string outcome;  // done | failed | lost | deadline | cancelled
+  std::string outcome;  // done | failed | lost | deadline | cancelled | handed back
   std::string message;
 };
 
@@ -74,6 +76,10 @@ class WorkerPool {
   void Unregister(int64_t worker_id);
   void OnResult(int64_t worker_id, const v1::EvaluationResult& result);
   void OnHeartbeat(int64_t worker_id);
+  // The worker is stopping: it is sent nothing more. Its current dispatch
+  // stays with it if it is the one the drain names and not `hand_back`;
+  // otherwise that dispatch is queued again, not counted as an attempt.
+  void OnDrain(int64_t worker_id, const v1::Drain& drain);
 
   void Submit(EvalTask task);
   // Drops queued tasks of the job, asks workers to stop its in-flight ones,
@@ -98,6 +104,7 @@ class WorkerPool {
   struct Queued {
     EvalTask task;
     int attempts = 0;         // dispatches already used
+    int handed_back = 0;      // of those, handed back by draining workers: not counted
     std::set<int64_t> tried;  // workers whose dispatch of it ended
   };
   struct Worker {
@@ -110,6 +117,7 @@ class WorkerPool {
     Clock::time_point last_seen;
     bool busy = false;
     bool quarantined = false;  // missed a deadline, has not answered since
+    bool draining = false;     // stopping: sent nothing more
     Queued current;            // valid when busy
     Clock::time_point started;
     int64_t dispatched_us = 0;
@@ -131,7 +139,7 @@ class WorkerPool {
   void MatchLocked(Deferred& d);
   // Whether `q` should wait for another worker rather than go to `worker_id`
   // again: that worker had it already and a connected, unquarantined worker
-  // offering its model has not. Lock held.
+  // offering its model (and not draining) has not. Lock held.
   bool WaitsForAnotherLocked(const Queued& q, int64_t worker_id) const;
   // Ends the worker's current dispatch: requeue (if `retry` and attempts
   // are left) or fail. Lock held.

@@ -33,6 +33,8 @@ void WorkerSessionReactor::OnReadDone(bool ok) {
         });
   } else if (in_.has_result()) {
     pool_->OnResult(id_, in_.result());
+  } else if (in_.has_drain()) {
+    pool_->OnDrain(id_, in_.drain());
   } else {
     pool_->OnHeartbeat(id_);
   }

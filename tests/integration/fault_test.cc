@@ -1,6 +1,6 @@
-// Restart, reuse and worker-loss tests with real processes: trimd and
-// mpirun trim-worker jobs on loopback, killed with SIGKILL (not simulated),
-// and the SQLite store they leave.
+// Restart, reuse, worker-loss and drain tests with real processes:
+// trimd and mpirun trim-worker jobs on loopback, killed with SIGKILL or
+// stopped with SIGTERM (not simulated), and the SQLite store they leave.
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -48,8 +48,9 @@ v1::TrimRequest AnalyticJob(int delay_ms) {
 }
 
 // Sends `sig` to `pid` and all its descendants (mpirun's ranks may be in
-// process groups of their own).
-void SignalTree(pid_t pid, int sig) {
+// process groups of their own); with `descendants_only`, not to `pid` itself
+// (the ranks of an mpirun job, as srun and scancel deliver a signal).
+void SignalTree(pid_t pid, int sig, bool descendants_only = false) {
   std::map<pid_t, std::vector<pid_t>> children;
   for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
     const std::string name = entry.path().filename();
@@ -68,7 +69,7 @@ void SignalTree(pid_t pid, int sig) {
   while (!todo.empty()) {
     const pid_t p = todo.back();
     todo.pop_back();
-    kill(p, sig);
+    if (!descendants_only || p != pid) kill(p, sig);
     for (pid_t c : children[p]) todo.push_back(c);
   }
 }
@@ -97,11 +98,34 @@ class FaultTest : public ::testing::Test {
         grpc::CreateChannel(addr_, grpc::InsecureChannelCredentials()));
   }
   // A worker job as a user starts it (reconnects when trimd restarts).
-  void StartWorker(const std::string& name, int ranks = 1) {
-    workers_[name] = std::make_unique<Process>(std::vector<std::string>{
-        "/usr/bin/mpirun", "--oversubscribe", "--bind-to", "none", "--mca",
-        "btl_vader_single_copy_mechanism", "none", "-np", std::to_string(ranks), kWorker,
-        "--coordinator", addr_, "--name", name});
+  void StartWorker(const std::string& name, int ranks = 1,
+                   const std::vector<std::string>& flags = {}) {
+    workers_[name] = std::make_unique<Process>(WorkerCommand(name, ranks, flags));
+  }
+  std::vector<std::string> WorkerCommand(const std::string& name, int ranks,
+                                         const std::vector<std::string>& flags) {
+    std::vector<std::string> args{"/usr/bin/mpirun",
+                                  "--oversubscribe",
+                                  "--bind-to",
+                                  "none",
+                                  "--mca",
+                                  "btl_vader_single_copy_mechanism",
+                                  "none",
+                                  "-np",
+                                  std::to_string(ranks),
+                                  kWorker,
+                                  "--coordinator",
+                                  addr_,
+                                  "--name",
+                                  name};
+    args.insert(args.end(), flags.begin(), flags.end());
+    return args;
+  }
+  std::vector<v1::WorkerInfo> ListWorkers() {
+    grpc::ClientContext ctx;
+    v1::ListWorkersResponse resp;
+    EXPECT_TRUE(stub_->ListWorkers(&ctx, v1::ListWorkersRequest{}, &resp).ok());
+    return {resp.workers().begin(), resp.workers().end()};
   }
   void WaitWorkers(int n) {
     grpc::ClientContext ctx;
@@ -569,6 +593,119 @@ TEST_F(FaultTest, CancelStopsALongUnsteadyEvaluationOnAllRanks) {
   const auto rows = Query("SELECT status FROM evaluations WHERE job_id = '" + id + "'");
   ASSERT_FALSE(rows.empty());
   for (const auto& r : rows) EXPECT_EQ(r.at("status"), "5") << "not cancelled";
+}
+
+// SIGTERM on a worker's rank 0 (as srun and `scancel --signal=TERM` deliver
+// it) while it holds an evaluation: the worker finishes that evaluation and
+// delivers its result, is sent nothing more, and exits 0; the job converges
+// on the other worker.
+TEST_F(FaultTest, SigtermDrainsAWorkerThatFinishesItsEvaluationAndExitsZero) {
+  StartTrimd();
+  StartWorker("draining");
+  ASSERT_NO_FATAL_FAILURE(WaitWorkers(1));
+  v1::TrimRequest req = AnalyticJob(500);
+  req.set_no_reuse(true);
+  const std::string id = Submit(req);
+  std::string held;
+  int sent_after_signal = 0;
+  const v1::Job job = Watch(id, [&](const v1::JobEvent& e) {
+    if (e.kind() != v1::JobEvent::KIND_EVALUATION_DISPATCHED) return true;
+    if (!held.empty()) {
+      if (e.evaluation().worker() == "draining") ++sent_after_signal;
+      return true;
+    }
+    held = e.evaluation().id();
+    SignalTree(workers_.at("draining")->pid(), SIGTERM, /*descendants_only=*/true);
+    StartWorker("second");
+    return true;
+  });
+  ASSERT_FALSE(held.empty());
+  ASSERT_EQ(job.status(), v1::JOB_STATUS_CONVERGED) << job.message();
+  EXPECT_EQ(workers_.at("draining")->Wait(), 0);
+  EXPECT_EQ(sent_after_signal, 0);
+
+  const auto attempts =
+      Query("SELECT attempt, outcome, worker FROM evaluation_attempts WHERE evaluation_id = '" +
+            held + "' ORDER BY attempt");
+  ASSERT_EQ(attempts.size(), 1u);
+  EXPECT_EQ(attempts[0].at("worker"), "draining");
+  EXPECT_EQ(attempts[0].at("outcome"), "done");
+  const auto on_draining =
+      Query("SELECT evaluation_id FROM evaluation_attempts WHERE worker = 'draining'");
+  ASSERT_EQ(on_draining.size(), 1u);  // nothing dispatched to it after the signal
+  EXPECT_EQ(on_draining[0].at("evaluation_id"), held);
+  EXPECT_TRUE(Query("SELECT 1 FROM evaluations WHERE job_id = '" + id +
+                    "' AND worker != 'second' AND id != '" + held + "'")
+                  .empty());
+  const auto workers = ListWorkers();
+  ASSERT_EQ(workers.size(), 1u);  // the drained worker has left
+  EXPECT_EQ(workers[0].name(), "second");
+}
+
+// With --drain-hand-back, SIGTERM cancels the running evaluation and hands
+// it back at once: the worker exits 0 before the evaluation's hold is over,
+// and the evaluation runs on another worker as its next attempt.
+TEST_F(FaultTest, SigtermWithDrainHandBackGivesTheEvaluationBackAtOnce) {
+  constexpr int kHoldMs = 5000;
+  StartTrimd();
+  StartWorker("leaving", 1, {"--drain-hand-back"});
+  ASSERT_NO_FATAL_FAILURE(WaitWorkers(1));
+  v1::TrimRequest req = AnalyticJob(kHoldMs);
+  req.set_no_reuse(true);
+  const std::string id = Submit(req);
+  std::string held;
+  double exit_s = 0;
+  int exit_code = -1;
+  Watch(id, [&](const v1::JobEvent& e) {
+    if (held.empty() && e.kind() == v1::JobEvent::KIND_EVALUATION_DISPATCHED) {
+      held = e.evaluation().id();
+      const auto t0 = std::chrono::steady_clock::now();
+      SignalTree(workers_.at("leaving")->pid(), SIGTERM, /*descendants_only=*/true);
+      exit_code = workers_.at("leaving")->Wait();
+      exit_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      StartWorker("second");
+      return true;
+    }
+    // Until the handed-back evaluation is done elsewhere.
+    return !(e.kind() == v1::JobEvent::KIND_EVALUATION_FINISHED && e.evaluation().id() == held);
+  });
+  ASSERT_FALSE(held.empty());
+  EXPECT_EQ(exit_code, 0);
+  std::printf("SIGTERM -> handing-back worker exited: %.3f s\n", exit_s);
+  EXPECT_LT(exit_s, kHoldMs / 1000.0);  // it did not finish the evaluation
+  {
+    grpc::ClientContext ctx;
+    v1::CancelTrimRequest creq;
+    creq.set_job_id(id);
+    v1::CancelTrimResponse resp;
+    ASSERT_TRUE(stub_->CancelTrim(&ctx, creq, &resp).ok());
+  }
+  const auto attempts = Query(
+      "SELECT attempt, outcome, worker, message FROM evaluation_attempts WHERE evaluation_id = '" +
+      held + "' ORDER BY attempt");
+  ASSERT_EQ(attempts.size(), 2u);
+  EXPECT_EQ(attempts[0].at("worker"), "leaving");
+  EXPECT_EQ(attempts[0].at("outcome"), "handed back");
+  EXPECT_EQ(attempts[1].at("worker"), "second");
+  EXPECT_EQ(attempts[1].at("outcome"), "done");
+}
+
+// --idle-exit: a worker without assignments for that long exits 0 by itself
+// (after serving a job); values out of range are refused, naming the flag.
+TEST_F(FaultTest, IdleExitEndsAWorkerWithoutWorkWithStatusZero) {
+  StartTrimd();
+  StartWorker("idle", 1, {"--idle-exit", "1"});
+  ASSERT_NO_FATAL_FAILURE(WaitWorkers(1));
+  EXPECT_EQ(Watch(Submit(AnalyticJob(0))).status(), v1::JOB_STATUS_CONVERGED);
+  EXPECT_EQ(workers_.at("idle")->Wait(), 0);
+  EXPECT_TRUE(ListWorkers().empty());
+
+  for (const std::string value : {"0", "-1", "2592001", "nan", "10s"}) {
+    const RunResult r = RunCommand(WorkerCommand("bad", 1, {"--idle-exit", value}), true);
+    EXPECT_EQ(r.exit_code, 2) << value << ": " << r.output;
+    EXPECT_NE(r.output.find("--idle-exit: "), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("must be in (0, 2592000] s"), std::string::npos) << r.output;
+  }
 }
 
 }  // namespace

@@ -275,6 +275,86 @@ TEST(WorkerPoolTest, AFailedAttemptIsRetriedOnAnotherIdleWorkerFirst) {
   EXPECT_EQ(first.Count() + second.Count(), 3u);
 }
 
+v1::Drain DrainOf(const std::string& id, int attempt, bool hand_back) {
+  v1::Drain d;
+  d.set_evaluation_id(id);
+  d.set_attempt(attempt);
+  d.set_hand_back(hand_back);
+  return d;
+}
+
+// A draining worker keeps the evaluation it runs (its result is taken) and
+// is sent nothing more, even when it is the only idle worker.
+TEST(WorkerPoolTest, ADrainingWorkerFinishesItsEvaluationAndIsSentNothingMore) {
+  WorkerPool pool;
+  RecordingWorker leaving, staying;
+  leaving.Connect(pool, "leaving");
+  Outcome first, second;
+  AttemptLatch ended;
+  EvalTask task = Task("JOB-1", "analytic", &first);
+  ended.Watch(task);
+  pool.Submit(std::move(task));
+  ASSERT_EQ(leaving.Count(), 1u);
+  pool.OnDrain(leaving.id, DrainOf("JOB-1", 1, false));
+  EXPECT_TRUE(Find(pool, "leaving")->draining());
+  EXPECT_TRUE(Find(pool, "leaving")->busy());
+  pool.OnResult(leaving.id, Result("JOB-1", 1, true));
+  ASSERT_TRUE(first.result.has_value());
+  EXPECT_TRUE(first.result->ok()) << first.result->status();
+  EXPECT_THAT(ended.outcomes, ElementsAre("done"));
+
+  pool.Submit(Task("JOB-2", "analytic", &second));
+  EXPECT_EQ(leaving.Count(), 1u);  // idle but draining: not sent JOB-2
+  EXPECT_EQ(pool.QueuedCount(), 1);
+  staying.Connect(pool, "staying");
+  ASSERT_EQ(staying.Count(), 1u);
+  EXPECT_EQ(staying.received[0], std::make_pair(std::string("JOB-2"), 1));
+}
+
+// A hand-back (or a dispatch the drain does not name: sent after the worker
+// stopped taking work) goes to another worker at once, as an attempt not
+// counted against max_attempts; the dropped run's late answer is ignored.
+TEST(WorkerPoolTest, AHandedBackEvaluationIsRetriedElsewhereWithoutCountingTheAttempt) {
+  WorkerPoolOptions options;
+  options.max_attempts = 1;  // a counted hand-back would fail the evaluation
+  WorkerPool pool(options);
+  RecordingWorker leaving, staying, late;
+  leaving.Connect(pool, "leaving");
+  staying.Connect(pool, "staying");
+  Outcome a, b;
+  AttemptLatch ended_a, ended_b;
+  EvalTask ta = Task("JOB-1", "analytic", &a), tb = Task("JOB-2", "analytic", &b);
+  ended_a.Watch(ta);
+  ended_b.Watch(tb);
+  pool.Submit(std::move(ta));
+  pool.Submit(std::move(tb));
+  ASSERT_EQ(leaving.Count(), 1u);
+  ASSERT_EQ(staying.Count(), 1u);
+  late.Connect(pool, "late");
+
+  pool.OnDrain(leaving.id, DrainOf("JOB-1", 1, true));
+  EXPECT_THAT(ended_a.outcomes, ElementsAre("handed back"));
+  EXPECT_FALSE(a.result.has_value());
+  ASSERT_EQ(late.Count(), 1u);
+  EXPECT_EQ(late.received[0], std::make_pair(std::string("JOB-1"), 2));
+  pool.OnResult(leaving.id, Result("JOB-1", 1, false));  // the dropped run's answer
+  EXPECT_FALSE(a.result.has_value());
+  pool.OnResult(late.id, Result("JOB-1", 2, true));
+  ASSERT_TRUE(a.result.has_value());
+  EXPECT_TRUE(a.result->ok()) << a.result->status();
+  EXPECT_EQ(a.worker, "late");
+
+  // Idle in its own view (it names nothing) but sent JOB-2 meanwhile.
+  pool.OnDrain(staying.id, DrainOf("", 0, false));
+  EXPECT_THAT(ended_b.outcomes, ElementsAre("handed back"));
+  ASSERT_EQ(late.Count(), 2u);
+  EXPECT_EQ(late.received[1], std::make_pair(std::string("JOB-2"), 2));
+  EXPECT_EQ(leaving.Count() + staying.Count(), 2u);
+  pool.OnResult(late.id, Result("JOB-2", 2, true));
+  ASSERT_TRUE(b.result.has_value());
+  EXPECT_TRUE(b.result->ok()) << b.result->status();
+}
+
 TEST(WorkerPoolTest, BuiltInRevisionsAreNumberedFromOneAndUnknownNamesHaveNone) {
   EXPECT_GE(aero::BuiltinModelRevision("actuator"), 1);
   EXPECT_GE(aero::BuiltinModelRevision("unsteady"), 1);
