@@ -2,11 +2,11 @@
 include(case_file.cmake)
 
 add_library(rotortrim_client STATIC commands.cc format.cc local_server.cc trimd_client.cc
-  sweep.cc sweep_plan.cc sweep_report.cc sweep_state.cc)
+  sweep.cc sweep_plan.cc sweep_report.cc sweep_state.cc store_backup.cc)
 target_include_directories(rotortrim_client PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rotortrim_client PUBLIC rotortrim_casefile rotortrim_convert rotortrim_proto
   rotortrim_access_token rotortrim_tls
-  gRPC::grpc++ nlohmann_json::nlohmann_json absl::str_format)
+  gRPC::grpc++ nlohmann_json::nlohmann_json absl::str_format SQLite::SQLite3)
 
 add_executable(trimctl main.cc)
 target_link_libraries(trimctl PRIVATE rotortrim_client rotortrim_build_info CLI11::CLI11)

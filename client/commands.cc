@@ -10,11 +10,29 @@
 #include "client/case_file.h"
 #include "client/format.h"
 #include "client/local_server.h"
+#include "client/store_backup.h"
 #include "client/trimd_client.h"
 #include "proto/convert/case_convert.h"
 #include "rotortrim/v1/trim.grpc.pb.h"
 
 namespace rotortrim::client {
+
+int CmdStoreBackup(const std::string& store, const std::string& out, bool force) {
+  absl::StatusOr<BackupSummary> s = BackupStore(store, out, force);
+  if (!s.ok()) {
+    std::cerr << "trimctl store backup: " << s.status().message() << "\n";
+    const absl::StatusCode c = s.status().code();
+    return c == absl::StatusCode::kNotFound || c == absl::StatusCode::kAlreadyExists ||
+                   c == absl::StatusCode::kInvalidArgument
+               ? kBadInput
+               : kNotConverged;
+  }
+  std::cout << "backed up " << store << " to " << out << ": " << s->jobs << " jobs, "
+            << s->evaluations << " evaluations, " << s->attempts << " evaluation attempts, "
+            << s->bytes << " bytes; integrity_check ok\n";
+  return kOk;
+}
+
 namespace {
 
 // Parses and validates a case file; prints FILE:LINE errors.

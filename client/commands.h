@@ -26,6 +26,9 @@ int CmdCancel(const GlobalOptions& g, const std::string& job_id);
 // The blade load histories of one unsteady evaluation (csv | json).
 int CmdHistory(const GlobalOptions& g, const std::string& evaluation_id, const std::string& format);
 int CmdWorkers(const GlobalOptions& g, const std::string& format);
+// `trimctl store backup`: a consistent copy of the store file `store`
+// (docs/store.md, "Backups"); reads the file, not through trimd.
+int CmdStoreBackup(const std::string& store, const std::string& out, bool force);
 
 struct SolveOptions {
   std::string case_path;

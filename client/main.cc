@@ -69,6 +69,16 @@ int main(int argc, char** argv) {
   auto* workers = app.add_subcommand("workers", "list connected workers");
   workers->add_option("--format", format, "table | json")->capture_default_str();
 
+  std::string store_file, backup_out;
+  bool force = false;
+  auto* store_cmd = app.add_subcommand("store", "operate on a store file directly");
+  store_cmd->require_subcommand(1);
+  auto* backup = store_cmd->add_subcommand(
+      "backup", "consistent copy of a store, also while trimd writes it (docs/store.md)");
+  backup->add_option("--store", store_file, "the store file (trimd --store)")->required();
+  backup->add_option("OUT", backup_out, "the copy (written to OUT.tmp, then renamed)")->required();
+  backup->add_flag("--force", force, "replace OUT if it exists");
+
   SolveOptions so;
   bool local = false;
   auto* solve = app.add_subcommand("solve", "trim a case end to end on a private local trimd");
@@ -173,6 +183,7 @@ int main(int argc, char** argv) {
   if (*cancel) return CmdCancel(g, job_id);
   if (*history) return CmdHistory(g, evaluation_id, history_format);
   if (*workers) return CmdWorkers(g, format);
+  if (*backup) return CmdStoreBackup(store_file, backup_out, force);
   if (*solve) return CmdSolve(so);
   if (*sweep) {
     sw.continuation = !no_continuation;

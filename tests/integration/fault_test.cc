@@ -1,4 +1,4 @@
-// Restart, reuse, worker-loss and drain tests with real processes:
+// Restart, reuse, worker-loss, drain and backup tests with real processes:
 // trimd and mpirun trim-worker jobs on loopback, killed with SIGKILL or
 // stopped with SIGTERM (not simulated), and the SQLite store they leave.
 #include <grpcpp/grpcpp.h>
@@ -23,6 +23,7 @@ namespace {
 
 const std::string kTrimd = TRIMD_PATH;
 const std::string kWorker = WORKER_PATH;
+const std::string kTrimctl = TRIMCTL_PATH;
 
 // Three free controls, three targets, the analytic test model (with an
 // optional hold per evaluation so that kills land mid-evaluation).
@@ -171,8 +172,12 @@ class FaultTest : public ::testing::Test {
   }
   // Rows of the store, read with plain SQLite.
   std::vector<std::map<std::string, std::string>> Query(const std::string& sql) {
+    return QueryFile(store_, sql);
+  }
+  static std::vector<std::map<std::string, std::string>> QueryFile(const std::string& file,
+                                                                   const std::string& sql) {
     sqlite3* db = nullptr;
-    EXPECT_EQ(sqlite3_open_v2(store_.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+    EXPECT_EQ(sqlite3_open_v2(file.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
     sqlite3_busy_timeout(db, 5000);
     sqlite3_stmt* st = nullptr;
     EXPECT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr), SQLITE_OK) << sql;
@@ -706,6 +711,82 @@ TEST_F(FaultTest, IdleExitEndsAWorkerWithoutWorkWithStatusZero) {
     EXPECT_NE(r.output.find("--idle-exit: "), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("must be in (0, 2592000] s"), std::string::npos) << r.output;
   }
+}
+
+// `trimctl store backup` while trimd runs jobs and writes: the copy passes
+// PRAGMA integrity_check in plain SQLite, every evaluation (and attempt)
+// refers to a row that exists, the counts printed are the copy's, an
+// existing copy is replaced only with --force, and a trimd opens the copy.
+TEST_F(FaultTest, StoreBackupWhileTrimdWritesIsConsistentAndOpensInTrimd) {
+  StartTrimd();
+  StartWorker("w");
+  ASSERT_NO_FATAL_FAILURE(WaitWorkers(1));
+  std::vector<std::string> ids;
+  for (int i = 0; i < 4; ++i) {
+    v1::TrimRequest req = AnalyticJob(20);
+    req.set_no_reuse(true);
+    ids.push_back(Submit(req));
+  }
+  const std::string copy = dir_ + "/backup.sqlite";
+  const std::vector<std::string> backup{kTrimctl, "store", "backup", "--store", store_, copy};
+  RunResult first{-1, ""};
+  int finished = 0;
+  Watch(ids[1], [&](const v1::JobEvent& e) {
+    if (e.kind() == v1::JobEvent::KIND_EVALUATION_FINISHED && ++finished == 4) {
+      first = RunCommand(backup, true);
+      return false;
+    }
+    return true;
+  });
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  EXPECT_NE(first.output.find("integrity_check ok"), std::string::npos) << first.output;
+  EXPECT_FALSE(std::filesystem::exists(copy + ".tmp"));
+
+  const auto check = QueryFile(copy, "PRAGMA integrity_check");
+  ASSERT_EQ(check.size(), 1u);
+  EXPECT_EQ(check[0].begin()->second, "ok");
+  const auto count = [&](const std::string& sql) {
+    return std::stoll(QueryFile(copy, sql).at(0).begin()->second);
+  };
+  const long long jobs = count("SELECT COUNT(*) FROM jobs");
+  const long long evaluations = count("SELECT COUNT(*) FROM evaluations");
+  EXPECT_EQ(jobs, 4);
+  EXPECT_GT(evaluations, 0);
+  EXPECT_NE(first.output.find(std::to_string(jobs) + " jobs, " + std::to_string(evaluations) +
+                              " evaluations"),
+            std::string::npos)
+      << first.output;
+  EXPECT_EQ(count("SELECT COUNT(*) FROM evaluations WHERE job_id NOT IN (SELECT id FROM jobs)"), 0);
+  EXPECT_EQ(count("SELECT COUNT(*) FROM evaluation_attempts WHERE evaluation_id NOT IN "
+                  "(SELECT id FROM evaluations)"),
+            0);
+
+  const RunResult again = RunCommand(backup, true);
+  EXPECT_EQ(again.exit_code, 2) << again.output;
+  EXPECT_NE(again.output.find("exists; give --force"), std::string::npos) << again.output;
+  std::vector<std::string> forced = backup;
+  forced.push_back("--force");
+  const RunResult replaced = RunCommand(forced, true);
+  EXPECT_EQ(replaced.exit_code, 0) << replaced.output;
+
+  for (const std::string& id : ids) {
+    EXPECT_EQ(Watch(id).status(), v1::JOB_STATUS_CONVERGED) << id;
+  }
+  // Taken while the jobs ran: the copy holds fewer evaluations than the end.
+  EXPECT_LT(evaluations, std::stoll(Query("SELECT COUNT(*) AS n FROM evaluations").at(0).at("n")));
+
+  Process other({kTrimd, "--listen", "127.0.0.1:0", "--store", copy});
+  bool ok = false;
+  const std::string other_addr = other.ReadUntil("trimd listening on ", &ok);
+  ASSERT_TRUE(ok) << "trimd did not open the backup";
+  auto other_stub = v1::TrimCoordinator::NewStub(
+      grpc::CreateChannel(other_addr, grpc::InsecureChannelCredentials()));
+  grpc::ClientContext ctx;
+  v1::GetTrimRequest get;
+  get.set_job_id(ids[0]);
+  v1::Job job;
+  EXPECT_TRUE(other_stub->GetTrim(&ctx, get, &job).ok());
+  EXPECT_EQ(job.id(), ids[0]);
 }
 
 }  // namespace
