@@ -49,8 +49,11 @@ v1::TrimRequest Job(int k) {
     s->set_name(name);
     s->set_init_deg(1.0);
   }
-  // Distinct targets per job: nothing is reused between jobs.
-  for (auto [load, value] : {std::pair{"CFY", 0.010 + 1e-5 * k}, {"CMX", 0.0004}, {"CMZ", 0.0}}) {
+  // Distinct targets per job (nothing is reused between jobs), all within
+  // the analytic model's reach however many jobs run.
+  for (auto [load, value] : {std::pair{"CFY", 0.010 + 1e-5 * (k % 1000)},
+                             {"CMX", 0.0004 + 1e-7 * (k / 1000 % 1000)},
+                             {"CMZ", 0.0}}) {
     v1::Target* t = req.add_targets();
     t->set_load(load);
     t->set_value(value);

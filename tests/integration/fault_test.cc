@@ -98,9 +98,12 @@ class FaultTest : public ::testing::Test {
     std::filesystem::remove_all(dir_);
   }
 
-  void StartTrimd(const std::string& listen = "127.0.0.1:0") {
-    trimd_ = std::make_unique<Process>(
-        std::vector<std::string>{kTrimd, "--listen", listen, "--store", store_});
+  // trimd on store_ with `extra` flags; `log`: its stderr joins the output.
+  void StartTrimd(const std::string& listen = "127.0.0.1:0",
+                  const std::vector<std::string>& extra = {}, bool log = false) {
+    std::vector<std::string> args{kTrimd, "--listen", listen, "--store", store_};
+    args.insert(args.end(), extra.begin(), extra.end());
+    trimd_ = std::make_unique<Process>(args, log);
     bool ok = false;
     addr_ = trimd_->ReadUntil("trimd listening on ", &ok);
     ASSERT_TRUE(ok);
@@ -551,13 +554,7 @@ class StoreFailureTest : public FaultTest {
   // trimd on `store` with its log (stderr) in the captured output.
   void StartTrimdLogging(const std::string& store) {
     store_ = store;
-    trimd_ = std::make_unique<Process>(
-        std::vector<std::string>{kTrimd, "--listen", "127.0.0.1:0", "--store", store_}, true);
-    bool ok = false;
-    addr_ = trimd_->ReadUntil("trimd listening on ", &ok);
-    ASSERT_TRUE(ok);
-    stub_ = v1::TrimCoordinator::NewStub(
-        grpc::CreateChannel(addr_, grpc::InsecureChannelCredentials()));
+    StartTrimd("127.0.0.1:0", {}, /*log=*/true);
     StartWorker("w");
     WaitWorkers(1);
   }
@@ -658,13 +655,7 @@ long ProcStatus(pid_t pid, const std::string& field) {
 // (each job's thread used to stay unjoined with its 8 MiB stack mapped,
 // until thread creation failed). An ended job is still read from the store.
 TEST_F(FaultTest, EndedJobsLeaveMemoryAndJobThreadsArePooled) {
-  trimd_ = std::make_unique<Process>(std::vector<std::string>{
-      kTrimd, "--listen", "127.0.0.1:0", "--store", store_, "--max-running-jobs", "4"});
-  bool ok = false;
-  addr_ = trimd_->ReadUntil("trimd listening on ", &ok);
-  ASSERT_TRUE(ok);
-  stub_ =
-      v1::TrimCoordinator::NewStub(grpc::CreateChannel(addr_, grpc::InsecureChannelCredentials()));
+  StartTrimd("127.0.0.1:0", {"--max-running-jobs", "4"});
   StartWorker("w1");
   StartWorker("w2");
   WaitWorkers(2);
@@ -706,13 +697,7 @@ TEST_F(FaultTest, EndedJobsLeaveMemoryAndJobThreadsArePooled) {
 // With every runner busy a job waits, queued; cancelling it ends it at once,
 // without waiting for a runner.
 TEST_F(FaultTest, AJobQueuedForARunnerIsCancelledAtOnce) {
-  trimd_ = std::make_unique<Process>(std::vector<std::string>{
-      kTrimd, "--listen", "127.0.0.1:0", "--store", store_, "--max-running-jobs", "1"});
-  bool ok = false;
-  addr_ = trimd_->ReadUntil("trimd listening on ", &ok);
-  ASSERT_TRUE(ok);
-  stub_ =
-      v1::TrimCoordinator::NewStub(grpc::CreateChannel(addr_, grpc::InsecureChannelCredentials()));
+  StartTrimd("127.0.0.1:0", {"--max-running-jobs", "1"});
   StartWorker("w");
   WaitWorkers(1);
   v1::TrimRequest slow = AnalyticJob(3'600'000);  // holds the only runner
@@ -754,13 +739,7 @@ TEST_F(FaultTest, AStoredResultThatFailsItsChecksumIsComputedAgain) {
     sqlite3_close(db);
   }
   workers_.clear();
-  trimd_ = std::make_unique<Process>(
-      std::vector<std::string>{kTrimd, "--listen", "127.0.0.1:0", "--store", store_}, true);
-  bool ok = false;
-  addr_ = trimd_->ReadUntil("trimd listening on ", &ok);
-  ASSERT_TRUE(ok);
-  stub_ =
-      v1::TrimCoordinator::NewStub(grpc::CreateChannel(addr_, grpc::InsecureChannelCredentials()));
+  StartTrimd("127.0.0.1:0", {}, /*log=*/true);
   StartWorker("w");
   WaitWorkers(1);
   const v1::Job again = Watch(Submit(AnalyticJob(0)));
