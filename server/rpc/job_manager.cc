@@ -193,7 +193,9 @@ void JobManager::AddHint(JobState* state, const v1::Evaluation& e) {
 }
 
 absl::Status JobManager::SeedHints(const std::string& job_id, JobState* state) {
-  store_->Flush();  // its last evaluations may still be queued for the store
+  // Its last evaluations may still be queued for the store; hints only, so
+  // a store whose writes fail is not waited for.
+  (void)store_->FlushFor(std::chrono::seconds(1));
   store::EvaluationFilter filter;
   filter.job_id = job_id;
   filter.status = v1::EVALUATION_STATUS_DONE;

@@ -127,20 +127,25 @@ void WorkerPool::Unregister(int64_t worker_id) {
   d.Run();
 }
 
+WorkerPool::Worker* WorkerPool::HeardFromLocked(int64_t worker_id) {
+  auto it = workers_.find(worker_id);
+  if (it == workers_.end()) return nullptr;
+  it->second.last_seen = Clock::now();
+  return &it->second;
+}
+
 void WorkerPool::OnHeartbeat(int64_t worker_id) {
   std::lock_guard lock(mu_);
-  auto it = workers_.find(worker_id);
-  if (it != workers_.end()) it->second.last_seen = Clock::now();
+  HeardFromLocked(worker_id);
 }
 
 void WorkerPool::OnDrain(int64_t worker_id, const v1::Drain& drain) {
   Deferred d;
   {
     std::lock_guard lock(mu_);
-    auto it = workers_.find(worker_id);
-    if (it == workers_.end()) return;
-    Worker& w = it->second;
-    w.last_seen = Clock::now();
+    Worker* seen = HeardFromLocked(worker_id);
+    if (seen == nullptr) return;
+    Worker& w = *seen;
     w.draining = true;
     w.info.set_draining(true);
     const bool keeps = !drain.hand_back() && w.busy &&
@@ -163,10 +168,9 @@ void WorkerPool::OnResult(int64_t worker_id, const v1::EvaluationResult& result)
   Deferred d;
   {
     std::lock_guard lock(mu_);
-    auto it = workers_.find(worker_id);
-    if (it == workers_.end()) return;
-    Worker& w = it->second;
-    w.last_seen = Clock::now();
+    Worker* seen = HeardFromLocked(worker_id);
+    if (seen == nullptr) return;
+    Worker& w = *seen;
     if (w.quarantined) {
       // It answered (also when only for the dispatch it missed): it runs again.
       w.quarantined = false;

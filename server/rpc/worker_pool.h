@@ -139,6 +139,8 @@ class WorkerPool {
   };
 
   void MatchLocked(Deferred& d);
+  // The worker with this id, its last_seen now; null if it is gone. Lock held.
+  Worker* HeardFromLocked(int64_t worker_id);
   // Whether `q` should wait for another worker rather than go to `worker_id`
   // again: that worker had it already and a connected, unquarantined worker
   // offering its model (and not draining) has not. Lock held.
