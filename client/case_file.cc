@@ -24,7 +24,10 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "client/yaml_tree.h"
+#include "core/layer_settings.h"
+#include "core/model_catalogue.h"
 #include "proto/convert/case_convert.h"
+#include "proto/convert/layer_fields.h"
 
 namespace rotortrim::client {
 namespace {
@@ -60,15 +63,8 @@ constexpr double kDefaultDensity = 1.225;       // kg/m^3, ISA sea level
 constexpr double kDefaultSpeedOfSound = 340.3;  // m/s, ISA sea level
 constexpr double kDefaultForceTolerance = 1e-6;
 constexpr double kDefaultMomentTolerance = 1e-7;
-constexpr int kDefaultRadial = 40;
-constexpr int kDefaultAzimuthal = 72;
-constexpr double kDefaultJacobianStepDeg = 0.1;
-constexpr int kDefaultMaxIterations = 20;
-constexpr double kDefaultStepLimitDeg = 5.0;
 // Bounds shared with the server-side validation (proto/convert).
 constexpr double kMaxControlDeg = 90.0;
-constexpr double kMaxJacobianStepDeg = 5.0;
-constexpr int kMaxMaxIterations = 1000;
 constexpr double kMaxHingeOffset = 0.3;  // e/R, exclusive
 
 // Thrown inside the parser only; ParseCaseText turns it into a Status.
@@ -291,9 +287,6 @@ class Parser {
   int Integer(const yaml::Node& n, const std::string& path);
   bool Bool(const yaml::Node& n, const std::string& path);
   std::string String(const yaml::Node& n, const std::string& path);
-  // A string that must be one of `choices`: else "unknown WHAT 'v' (known: ...)".
-  std::string Choice(const yaml::Node& n, const std::string& path, const char* what,
-                     std::initializer_list<const char*> choices);
   std::vector<double> Numbers(const yaml::Node& n, const std::string& path, size_t count);
   double Positive(const Entry& e, const std::string& path);
   void ParseTable(const yaml::Node& n, const std::string& path, bool positive,
@@ -434,16 +427,6 @@ std::string Parser::String(const yaml::Node& n, const std::string& path) {
                       " at offset ", bad, "): strings are sent to trimd as UTF-8"));
   }
   return n.Scalar();
-}
-
-std::string Parser::Choice(const yaml::Node& n, const std::string& path, const char* what,
-                           std::initializer_list<const char*> choices) {
-  const std::string v = String(n, path);
-  for (const char* c : choices) {
-    if (v == c) return v;
-  }
-  Fail(n, path,
-       absl::StrCat("unknown ", what, " '", v, "' (known: ", absl::StrJoin(choices, ", "), ")"));
 }
 
 std::vector<double> Parser::Numbers(const yaml::Node& n, const std::string& path, size_t count) {
@@ -984,156 +967,61 @@ void Parser::ParseExternal(const MapView& m, v1::ExternalSettings* external) {
 }
 
 void Parser::ParseLayer(const yaml::Node& n, const std::string& path, int index, v1::Layer* layer) {
-  const MapView m = Map(n, path,
-                        {"model",
-                         "inflow",
-                         "radial",
-                         "azimuthal",
-                         "sectional_loads",
-                         "jacobian_step",
-                         "max_iterations",
-                         "step_limit",
-                         "jacobian",
-                         "jacobian_refresh",
-                         "first_jacobian",
-                         "tolerance",
-                         "dpsi",
-                         "span_panels",
-                         "wake_revolutions",
-                         "max_revolutions",
-                         "periodic_tolerance",
-                         "core",
-                         "core_radius",
-                         "histories",
-                         "wake_geometry",
-                         "interference",
-                         "wake",
-                         "tip_loss",
-                         "solver",
-                         "settings",
-                         "deadline"});
+  std::vector<std::string> keys;
+  for (const core::LayerSetting* s : core::kLayerSettings) {
+    if (s->InCaseFiles()) keys.emplace_back(s->key);
+  }
+  const MapView m = Map(n, path, keys);
   const Entry model_entry = m.Require("model");
-  const std::string model = String(model_entry.value, m.PathOf("model"));
-  if (model != "actuator" && model != "unsteady" && model != "external" && model != "analytic") {
-    Fail(model_entry.value, m.PathOf("model"),
-         absl::StrCat("unknown model '", model,
-                      "' (known: actuator, unsteady, external, analytic)"));
+  const std::string model_name = String(model_entry.value, m.PathOf("model"));
+  const std::optional<core::Model> model = core::ModelFromName(model_name);
+  if (!model) Fail(model_entry.value, m.PathOf("model"), core::UnknownModelMessage(model_name));
+  layer->set_model(model_name);
+  // Each setting typed as its kind declares; the catalogue's rules are then
+  // checked over all of them at once (core::ValidateLayerSettings).
+  core::GivenSettings given;
+  std::vector<Entry> where;  // given[i] was read from where[i]
+  for (const auto& [key, entry] : m.entries()) {
+    const core::LayerSetting* s = core::FindLayerSetting(key);
+    if (s == &core::kModelSetting) continue;
+    const std::string at = m.PathOf(key);
+    if (!s->Takes(*model)) Fail(entry.key, at, core::NotForModelMessage(*s, *model));
+    core::SettingValue v;
+    switch (s->kind) {
+      case core::SettingKind::kNumber:
+        v.number = Number(entry.value, at);
+        break;
+      case core::SettingKind::kInteger:
+        v.number = Integer(entry.value, at);
+        break;
+      case core::SettingKind::kBool:
+        v.boolean = Bool(entry.value, at);
+        break;
+      case core::SettingKind::kChoice:
+        v.text = String(entry.value, at);
+        break;
+      case core::SettingKind::kSpecial:
+        break;
+    }
+    given.push_back({s, std::move(v)});
+    where.push_back(entry);
   }
-  layer->set_model(model);
-  if (model == "external") {
-    ParseExternal(m, layer->mutable_external());
-  } else {
-    for (const char* key : {"solver", "settings"}) {
-      if (const std::optional<Entry> e = m.Get(key)) {
-        Fail(e->key, m.PathOf(key),
-             absl::StrCat("not a setting of the ", model, " model (", key,
-                          " is an external-solver setting)"));
+  if (const std::optional<core::SettingError> e =
+          core::ValidateLayerSettings(*model, index, given)) {
+    for (size_t i = 0; i < given.size(); ++i) {
+      if (given[i].setting == e->setting) {
+        Fail(where[i].value, m.PathOf(std::string(e->setting->key)), e->message);
       }
     }
+    Fail(n, path, e->message);  // a rule reported at a setting the layer leaves out
   }
-  if (const std::optional<Entry> e = m.Get("deadline")) {
-    layer->set_deadline_s(Positive(*e, m.PathOf("deadline")));
-  }
-  static constexpr const char* kActuatorKeys[] = {
-      "inflow", "radial", "azimuthal", "sectional_loads", "interference", "wake", "tip_loss"};
-  static constexpr const char* kUnsteadyKeys[] = {
-      "dpsi", "span_panels", "wake_revolutions", "max_revolutions", "periodic_tolerance",
-      "core", "core_radius", "histories",        "wake_geometry"};
-  if (model != "actuator") {
-    for (const char* key : kActuatorKeys) {
-      if (const std::optional<Entry> e = m.Get(key)) {
-        Fail(e->key, m.PathOf(key),
-             absl::StrCat("not a setting of the ", model,
-                          " model (inflow, radial, azimuthal, sectional_loads, interference, wake "
-                          "and tip_loss are actuator settings)"));
-      }
+  for (const core::GivenSetting& g : given) {
+    if (g.setting->kind != core::SettingKind::kSpecial) {
+      convert::SetLayerSetting(layer, *g.setting, g.value);
     }
   }
-  if (model != "unsteady") {
-    for (const char* key : kUnsteadyKeys) {
-      if (const std::optional<Entry> e = m.Get(key)) {
-        Fail(e->key, m.PathOf(key),
-             absl::StrCat("not a setting of the ", model, " model (", key,
-                          " is an unsteady-model setting)"));
-      }
-    }
-  }
-  if (const std::optional<Entry> e = m.Get("interference")) {
-    layer->set_interference(
-        Choice(e->value, m.PathOf("interference"), "interference", {"auto", "none", "mutual"}));
-  }
-  if (const std::optional<Entry> e = m.Get("wake")) {
-    layer->set_wake(Choice(e->value, m.PathOf("wake"), "wake model", {"developed", "developing"}));
-  }
-  if (const std::optional<Entry> e = m.Get("tip_loss")) {
-    layer->set_tip_loss(Choice(e->value, m.PathOf("tip_loss"), "tip loss", {"none", "prandtl"}));
-  }
-  if (model == "unsteady") {
-    // Omitted settings stay 0 / empty: the model's documented defaults
-    // (docs/unsteady_model.md), filled in by the coordinator.
-    v1::UnsteadySettings* u = layer->mutable_unsteady();
-    if (const std::optional<Entry> e = m.Get("dpsi")) {
-      const double v = Number(e->value, m.PathOf("dpsi"));
-      if (!(v > 0) || v > 45) {
-        Fail(e->value, m.PathOf("dpsi"), absl::StrCat("must be in (0, 45] degrees, got ", v));
-      }
-      u->set_dpsi_deg(v);
-    }
-    auto int_in = [&](const char* key, int lo, int hi, void (v1::UnsteadySettings::*set)(int32_t)) {
-      if (const std::optional<Entry> e = m.Get(key)) {
-        const int v = Integer(e->value, m.PathOf(key));
-        if (v < lo || v > hi) {
-          Fail(e->value, m.PathOf(key), absl::StrCat("must be in [", lo, ", ", hi, "], got ", v));
-        }
-        (u->*set)(v);
-      }
-    };
-    int_in("span_panels", 1, 500, &v1::UnsteadySettings::set_span_panels);
-    int_in("wake_revolutions", 1, 50, &v1::UnsteadySettings::set_wake_revolutions);
-    int_in("max_revolutions", 1, 500, &v1::UnsteadySettings::set_max_revolutions);
-    if (const std::optional<Entry> e = m.Get("periodic_tolerance")) {
-      u->set_periodic_tolerance(Positive(*e, m.PathOf("periodic_tolerance")));
-    }
-    if (const std::optional<Entry> e = m.Get("core")) {
-      u->set_core(Choice(e->value, m.PathOf("core"), "core model", {"vatistas", "lamb_oseen"}));
-    }
-    if (const std::optional<Entry> e = m.Get("core_radius")) {
-      u->set_core_radius_chords(Positive(*e, m.PathOf("core_radius")));
-    }
-    if (const std::optional<Entry> e = m.Get("histories")) {
-      u->set_histories(Bool(e->value, m.PathOf("histories")));
-    }
-    if (const std::optional<Entry> e = m.Get("wake_geometry")) {
-      u->set_wake_geometry(Bool(e->value, m.PathOf("wake_geometry")));
-    }
-  }
-  if (const std::optional<Entry> e = m.Get("jacobian")) {
-    const std::string j = String(e->value, m.PathOf("jacobian"));
-    if (j != "fd" && j != "broyden" && j != "lower-layer") {
-      Fail(e->value, m.PathOf("jacobian"),
-           absl::StrCat("unknown Jacobian policy '", j, "' (known: fd, broyden, lower-layer)"));
-    }
-    if (j == "lower-layer" && index == 0) {
-      Fail(e->value, m.PathOf("jacobian"),
-           "lower-layer needs a previous layer (this is the first layer)");
-    }
-    if (j != "fd") layer->set_jacobian(j);
-  }
-  if (const std::optional<Entry> e = m.Get("first_jacobian")) {
-    const std::string f = String(e->value, m.PathOf("first_jacobian"));
-    if (f != "simplex" && f != "fd") {
-      Fail(e->value, m.PathOf("first_jacobian"),
-           absl::StrCat("unknown first Jacobian '", f, "' (known: simplex, fd)"));
-    }
-    if (layer->jacobian() != "broyden") {
-      Fail(e->value, m.PathOf("first_jacobian"),
-           "only with jacobian: broyden (the other policies measure no first Jacobian this way)");
-    }
-    layer->set_first_jacobian(f);
-  }
-  if (const std::optional<Entry> e = m.Get("jacobian_refresh")) {
-    layer->set_jacobian_no_refresh(!Bool(e->value, m.PathOf("jacobian_refresh")));
-  }
+  convert::WriteModelDefaults(layer);  // the request holds every model setting
+  if (*model == core::Model::kExternal) ParseExternal(m, layer->mutable_external());
   if (const std::optional<Entry> e = m.Get("tolerance")) {
     const MapView tm = Map(e->value, m.PathOf("tolerance"), {"force", "moment"});
     v1::Tolerance* t = layer->mutable_tolerance();
@@ -1143,61 +1031,6 @@ void Parser::ParseLayer(const yaml::Node& n, const std::string& path, int index,
     if (const std::optional<Entry> mo = tm.Get("moment")) {
       t->set_moment(Positive(*mo, tm.PathOf("moment")));
     }
-  }
-  if (model == "actuator") {
-    layer->set_inflow(v1::INFLOW_MODEL_UNIFORM);
-    if (const std::optional<Entry> e = m.Get("inflow")) {
-      const std::string s = String(e->value, m.PathOf("inflow"));
-      if (s == "linear") {
-        layer->set_inflow(v1::INFLOW_MODEL_LINEAR);
-      } else if (s == "pitt-peters") {
-        layer->set_inflow(v1::INFLOW_MODEL_PITT_PETERS);
-      } else if (s == "bemt") {
-        layer->set_inflow(v1::INFLOW_MODEL_BEMT);
-      } else if (s != "uniform") {
-        Fail(e->value, m.PathOf("inflow"),
-             absl::StrCat("unknown inflow model '", s,
-                          "' (known: uniform, linear, pitt-peters, bemt)"));
-      }
-    }
-    layer->set_radial(kDefaultRadial);
-    if (const std::optional<Entry> e = m.Get("radial")) {
-      const int v = Integer(e->value, m.PathOf("radial"));
-      if (v < 1) Fail(e->value, m.PathOf("radial"), absl::StrCat("must be >= 1, got ", v));
-      layer->set_radial(v);
-    }
-    layer->set_azimuthal(kDefaultAzimuthal);
-    if (const std::optional<Entry> e = m.Get("azimuthal")) {
-      const int v = Integer(e->value, m.PathOf("azimuthal"));
-      if (v < 4) Fail(e->value, m.PathOf("azimuthal"), absl::StrCat("must be >= 4, got ", v));
-      layer->set_azimuthal(v);
-    }
-    layer->set_sectional_loads(false);
-    if (const std::optional<Entry> e = m.Get("sectional_loads")) {
-      layer->set_sectional_loads(Bool(e->value, m.PathOf("sectional_loads")));
-    }
-  }
-  layer->set_jacobian_step_deg(kDefaultJacobianStepDeg);
-  if (const std::optional<Entry> e = m.Get("jacobian_step")) {
-    const double v = Number(e->value, m.PathOf("jacobian_step"));
-    if (!(v > 0) || v > kMaxJacobianStepDeg) {
-      Fail(e->value, m.PathOf("jacobian_step"),
-           absl::StrCat("must be in (0, ", kMaxJacobianStepDeg, "] degrees, got ", v));
-    }
-    layer->set_jacobian_step_deg(v);
-  }
-  layer->set_max_iterations(kDefaultMaxIterations);
-  if (const std::optional<Entry> e = m.Get("max_iterations")) {
-    const int v = Integer(e->value, m.PathOf("max_iterations"));
-    if (v < 1 || v > kMaxMaxIterations) {
-      Fail(e->value, m.PathOf("max_iterations"),
-           absl::StrCat("must be in [1, ", kMaxMaxIterations, "], got ", v));
-    }
-    layer->set_max_iterations(v);
-  }
-  layer->set_step_limit_deg(kDefaultStepLimitDeg);
-  if (const std::optional<Entry> e = m.Get("step_limit")) {
-    layer->set_step_limit_deg(Positive(*e, m.PathOf("step_limit")));
   }
 }
 

@@ -16,6 +16,14 @@ function(rotortrim_label_discovered test_list)
   file(WRITE ${file} "set_tests_properties(\${${test_list}} PROPERTIES LABELS \"${ARGN}\")\n")
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${file})
 endfunction()
+add_subdirectory(core)
+# trimd and trimctl link no model numerics (nm; see no_model_numerics.cmake).
+foreach(binary trimd trimctl)
+  add_test(NAME ${binary}_links_no_model_numerics
+    COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DBINARY=$<TARGET_FILE:${binary}>
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/no_model_numerics.cmake)
+  set_tests_properties(${binary}_links_no_model_numerics PROPERTIES LABELS unit)
+endforeach()
 add_subdirectory(trim)
 add_subdirectory(aero)
 add_subdirectory(client)

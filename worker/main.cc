@@ -26,7 +26,7 @@
 #include "proto/build_info.h"
 #include "proto/channel_security.h"
 #include "proto/convert/case_convert.h"
-#include "worker/aero/model_revision.h"
+#include "core/model_catalogue.h"
 #include "worker/allocation_end.h"
 #include "worker/coordinator_session.h"
 #include "worker/evaluate.h"
@@ -167,7 +167,7 @@ int main(int argc, char** argv) {
     o.name = name;
     o.models = {"actuator", "unsteady", "analytic"};
     for (const std::string& model : o.models) {
-      o.model_revisions[model] = rotortrim::aero::BuiltinModelRevision(model);
+      o.model_revisions[model] = rotortrim::core::BuiltinModelRevision(model);
     }
     for (const auto& solver : external.solvers) {
       o.models.push_back(rotortrim::convert::ExternalModelName(solver.name));

@@ -12,6 +12,9 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/strip.h"
+#include "core/layer_settings.h"
+#include "core/model_catalogue.h"
+#include "proto/convert/layer_fields.h"
 #include "server/trim/trim_runner.h"
 #include "worker/aero/actuator_model.h"
 #include "worker/aero/unsteady_model.h"
@@ -63,7 +66,7 @@ absl::Status CheckExternal(const v1::ExternalSettings& x, const std::string& fie
 
 double DeadlineSeconds(const v1::Layer& layer) {
   if (layer.deadline_s() > 0) return layer.deadline_s();
-  return layer.model() == "external" ? kDefaultExternalDeadlineS : kDefaultDeadlineS;
+  return core::kDeadline.Default(core::ModelFromName(layer.model()).value_or(core::Model::kAnalytic));
 }
 
 namespace {
@@ -367,14 +370,26 @@ absl::StatusOr<aero::CaseSpec> CaseFromProto(const v1::Case& c) {
   return spec;
 }
 
+namespace {
+// Every catalogue rule over the layer's settings (index -1: its position is
+// not known, the rules between layers are not checked); the error names the
+// setting's wire field.
+absl::Status CheckLayerSettings(const v1::Layer& layer, int index, const std::string& field) {
+  const std::optional<core::Model> model = core::ModelFromName(layer.model());
+  if (!model) return Bad(field + ".model", core::UnknownModelMessage(layer.model()));
+  if (std::optional<core::SettingError> e =
+          core::ValidateLayerSettings(*model, index, GivenLayerSettings(layer))) {
+    return Bad(absl::StrCat(field, ".", std::string(e->setting->field)), e->message);
+  }
+  return absl::OkStatus();
+}
+}  // namespace
+
 absl::StatusOr<aero::ActuatorOptions> ActuatorOptionsFromProto(const v1::Layer& layer,
                                                                const std::string& field) {
-  aero::ActuatorOptions o;
+  if (absl::Status s = CheckLayerSettings(layer, -1, field); !s.ok()) return s;
+  aero::ActuatorOptions o;  // the catalogue's defaults
   switch (layer.inflow()) {
-    case v1::INFLOW_MODEL_UNIFORM:
-    case v1::INFLOW_MODEL_UNSPECIFIED:
-      o.inflow = aero::InflowKind::kUniform;
-      break;
     case v1::INFLOW_MODEL_LINEAR:
       o.inflow = aero::InflowKind::kLinear;
       break;
@@ -384,91 +399,33 @@ absl::StatusOr<aero::ActuatorOptions> ActuatorOptionsFromProto(const v1::Layer& 
     case v1::INFLOW_MODEL_PITT_PETERS:
       o.inflow = aero::InflowKind::kPittPeters;
       break;
-    default:
-      return Bad(field + ".inflow", absl::StrCat("unknown inflow model ", layer.inflow()));
+    default:  // checked: unspecified or uniform
+      o.inflow = aero::InflowKind::kUniform;
   }
-  absl::StatusOr<aero::InterferenceKind> interference =
-      Choose(layer.interference(), field + ".interference", "interference",
-             {std::pair{"auto", aero::InterferenceKind::kAuto},
-              {"none", aero::InterferenceKind::kNone},
-              {"mutual", aero::InterferenceKind::kMutual}});
-  if (!interference.ok()) return interference.status();
-  o.interference = *interference;
-  absl::StatusOr<aero::WakeModel> wake =
-      Choose(layer.wake(), field + ".wake", "wake model",
-             {std::pair{"developed", aero::WakeModel::kFullyDeveloped},
-              {"developing", aero::WakeModel::kDeveloping}});
-  if (!wake.ok()) return wake.status();
-  o.wake = *wake;
-  absl::StatusOr<aero::TipLoss> tip_loss =
-      Choose(layer.tip_loss(), field + ".tip_loss", "tip loss",
-             {std::pair{"none", aero::TipLoss::kNone}, {"prandtl", aero::TipLoss::kPrandtl}});
-  if (!tip_loss.ok()) return tip_loss.status();
-  o.tip_loss = *tip_loss;
-  if (o.tip_loss == aero::TipLoss::kPrandtl && o.inflow == aero::InflowKind::kBemt) {
-    return Bad(field + ".tip_loss",
-               "prandtl is for uniform, linear and pitt-peters inflow (bemt already applies "
-               "Prandtl's loss in every annulus)");
-  }
+  if (layer.interference() == "none") o.interference = aero::InterferenceKind::kNone;
+  if (layer.interference() == "mutual") o.interference = aero::InterferenceKind::kMutual;
+  if (layer.wake() == "developing") o.wake = aero::WakeModel::kDeveloping;
+  if (layer.tip_loss() == "prandtl") o.tip_loss = aero::TipLoss::kPrandtl;
   o.sectional_loads = layer.sectional_loads();
-  if (layer.radial() < 0)
-    return Bad(field + ".radial", absl::StrCat("must be >= 1 (got ", layer.radial(), ")"));
   if (layer.radial() > 0) o.radial = layer.radial();
-  if (layer.azimuthal() != 0 && layer.azimuthal() < 4) {
-    return Bad(field + ".azimuthal", absl::StrCat("must be >= 4 (got ", layer.azimuthal(), ")"));
-  }
   if (layer.azimuthal() > 0) o.azimuthal = layer.azimuthal();
-  if (static_cast<long long>(o.radial) * o.azimuthal > 10'000'000) {
-    return Bad(field,
-               absl::StrCat("radial x azimuthal = ", static_cast<long long>(o.radial) * o.azimuthal,
-                            " elements is more than 10^7"));
-  }
   return o;
 }
 
 absl::StatusOr<aero::UnsteadyOptions> UnsteadyOptionsFromProto(const v1::Layer& layer,
                                                                const std::string& field) {
-  aero::UnsteadyOptions o;
+  if (absl::Status s = CheckLayerSettings(layer, -1, field); !s.ok()) return s;
+  aero::UnsteadyOptions o;  // the catalogue's defaults
   const v1::UnsteadySettings& u = layer.unsteady();
-  const std::string f = field + ".unsteady";
-  if (!std::isfinite(u.dpsi_deg()) || u.dpsi_deg() < 0 || u.dpsi_deg() > 45) {
-    return Bad(f + ".dpsi_deg",
-               absl::StrCat("must be in (0, 45] degrees (got ", u.dpsi_deg(), ")"));
-  }
   if (u.dpsi_deg() > 0) o.dpsi = u.dpsi_deg() * kDeg;
-  if (u.span_panels() < 0 || u.span_panels() > 500) {
-    return Bad(f + ".span_panels", absl::StrCat("must be in [1, 500] (got ", u.span_panels(), ")"));
-  }
   if (u.span_panels() > 0) o.span_panels = u.span_panels();
-  if (u.wake_revolutions() < 0 || u.wake_revolutions() > 50) {
-    return Bad(f + ".wake_revolutions",
-               absl::StrCat("must be in [1, 50] (got ", u.wake_revolutions(), ")"));
-  }
   if (u.wake_revolutions() > 0) o.wake_revolutions = u.wake_revolutions();
-  if (u.max_revolutions() < 0 || u.max_revolutions() > 500) {
-    return Bad(f + ".max_revolutions",
-               absl::StrCat("must be in [1, 500] (got ", u.max_revolutions(), ")"));
-  }
   if (u.max_revolutions() > 0) o.max_revolutions = u.max_revolutions();
-  if (!std::isfinite(u.periodic_tolerance()) || u.periodic_tolerance() < 0) {
-    return Bad(f + ".periodic_tolerance",
-               absl::StrCat("must be > 0 (got ", u.periodic_tolerance(), ")"));
-  }
   if (u.periodic_tolerance() > 0) o.periodic_tolerance = u.periodic_tolerance();
-  absl::StatusOr<aero::VortexCore> core =
-      Choose(u.core(), f + ".core", "core model",
-             {std::pair{"vatistas", aero::VortexCore::kVatistas},
-              {"lamb_oseen", aero::VortexCore::kLambOseen}});
-  if (!core.ok()) return core.status();
-  o.core = *core;
-  if (!std::isfinite(u.core_radius_chords()) || u.core_radius_chords() < 0) {
-    return Bad(f + ".core_radius_chords",
-               absl::StrCat("must be > 0 (got ", u.core_radius_chords(), ")"));
-  }
+  if (u.core() == "lamb_oseen") o.core = aero::VortexCore::kLambOseen;
   if (u.core_radius_chords() > 0) o.core_radius_chords = u.core_radius_chords();
-  if (absl::Status s = aero::ValidateUnsteadyOptions(o); !s.ok()) {
-    return Bad(field, std::string(s.message()));
-  }
+  o.far_wake_revolutions = u.far_wake_revolutions();
+  o.rollup_at_centroids = u.rollup_at_centroids();
   return o;
 }
 
@@ -487,27 +444,9 @@ v1::TrimRequest WithModelDefaults(const v1::TrimRequest& request) {
   v1::TrimRequest out = request;
   for (int i = 0; i < out.layers_size(); ++i) {
     v1::Layer* l = out.mutable_layers(i);
-    if (l->model() == "actuator") {
-      const absl::StatusOr<aero::ActuatorOptions> o = ActuatorOptionsFromProto(*l, "layer");
-      if (!o.ok()) continue;
-      if (l->inflow() == v1::INFLOW_MODEL_UNSPECIFIED) l->set_inflow(v1::INFLOW_MODEL_UNIFORM);
-      if (l->interference().empty()) l->set_interference("auto");
-      if (l->wake().empty()) l->set_wake("developed");
-      if (l->tip_loss().empty()) l->set_tip_loss("none");
-      l->set_radial(o->radial);
-      l->set_azimuthal(o->azimuthal);
-    } else if (l->model() == "unsteady") {
-      const absl::StatusOr<aero::UnsteadyOptions> o = UnsteadyOptionsFromProto(*l, "layer");
-      if (!o.ok()) continue;
-      v1::UnsteadySettings* u = l->mutable_unsteady();
-      u->set_dpsi_deg(o->dpsi / kDeg);
-      u->set_span_panels(o->span_panels);
-      u->set_wake_revolutions(o->wake_revolutions);
-      u->set_max_revolutions(o->max_revolutions);
-      u->set_periodic_tolerance(o->periodic_tolerance);
-      u->set_core(o->core == aero::VortexCore::kLambOseen ? "lamb_oseen" : "vatistas");
-      u->set_core_radius_chords(o->core_radius_chords);
-    }
+    const std::optional<core::Model> model = core::ModelFromName(l->model());
+    if (!model || !CheckLayerSettings(*l, i, "layer").ok()) continue;
+    WriteModelDefaults(l);
   }
   return out;
 }
@@ -780,78 +719,13 @@ absl::StatusOr<ValidatedRequest> ValidateRequest(const v1::TrimRequest& request)
     const std::string field = absl::StrCat("layers[", i, "]");
     trim::LayerSpec ls;
     ls.model = l.model();
-    if (ls.model != "actuator" && ls.model != "unsteady" && ls.model != "external" &&
-        ls.model != "analytic") {
-      return Bad(field + ".model",
-                 absl::StrCat("unknown model '", ls.model,
-                              "' (known: actuator, unsteady, external, analytic)"));
-    }
+    if (absl::Status s = CheckLayerSettings(l, i, field); !s.ok()) return s;
     if (ls.model == "external") {
       if (absl::Status s = CheckExternal(l.external(), field + ".external"); !s.ok()) return s;
-    } else if (l.has_external()) {
-      return Bad(field + ".external",
-                 absl::StrCat("external-solver settings given for the '", ls.model, "' model"));
     }
-    if (!std::isfinite(l.deadline_s()) || l.deadline_s() < 0 || l.deadline_s() > kMaxDeadlineS) {
-      return Bad(field + ".deadline_s",
-                 absl::StrCat("must be in (0, ", static_cast<int64_t>(kMaxDeadlineS), "] s (got ",
-                              l.deadline_s(), ")"));
-    }
-    if (ls.model == "actuator") {
-      auto o = ActuatorOptionsFromProto(l, field);
-      if (!o.ok()) return o.status();
-    }
-    if (ls.model != "actuator") {
-      for (const auto& [key, value] : {std::pair{".interference", &l.interference()},
-                                       {".wake", &l.wake()},
-                                       {".tip_loss", &l.tip_loss()}}) {
-        if (!value->empty()) {
-          return Bad(field + key,
-                     absl::StrCat("only for the actuator model, not '", ls.model, "'"));
-        }
-      }
-    }
-    if (ls.model != "analytic" && (l.analytic_delay_ms() != 0 || !l.analytic_error().empty())) {
-      return Bad(field + (l.analytic_delay_ms() != 0 ? ".analytic_delay_ms" : ".analytic_error"),
-                 absl::StrCat("only for the analytic test model, not '", ls.model, "'"));
-    }
-    if (l.analytic_delay_ms() < 0 || l.analytic_delay_ms() > kMaxAnalyticDelayMs) {
-      return Bad(field + ".analytic_delay_ms",
-                 absl::StrCat("must be in [0, ", kMaxAnalyticDelayMs, "] ms (got ",
-                              l.analytic_delay_ms(), ")"));
-    }
-    if (ls.model == "unsteady") {
-      auto o = UnsteadyOptionsFromProto(l, field);
-      if (!o.ok()) return o.status();
-    } else if (l.has_unsteady()) {
-      return Bad(field + ".unsteady",
-                 absl::StrCat("unsteady settings given for the '", ls.model, "' model"));
-    }
-    if (l.jacobian().empty() || l.jacobian() == "fd") {
-      ls.jacobian = trim::LayerJacobian::kFiniteDifference;
-    } else if (l.jacobian() == "broyden") {
-      ls.jacobian = trim::LayerJacobian::kBroyden;
-    } else if (l.jacobian() == "lower-layer") {
-      if (i == 0) {
-        return Bad(field + ".jacobian",
-                   "lower-layer needs a previous layer (this is the first layer)");
-      }
-      ls.jacobian = trim::LayerJacobian::kLowerLayer;
-    } else {
-      return Bad(field + ".jacobian", absl::StrCat("unknown Jacobian policy '", l.jacobian(),
-                                                   "' (known: fd, broyden, lower-layer)"));
-    }
+    if (l.jacobian() == "broyden") ls.jacobian = trim::LayerJacobian::kBroyden;
+    if (l.jacobian() == "lower-layer") ls.jacobian = trim::LayerJacobian::kLowerLayer;
     ls.jacobian_refresh = !l.jacobian_no_refresh();
-    if (!l.first_jacobian().empty()) {
-      if (l.first_jacobian() != "simplex" && l.first_jacobian() != "fd") {
-        return Bad(
-            field + ".first_jacobian",
-            absl::StrCat("unknown first Jacobian '", l.first_jacobian(), "' (known: simplex, fd)"));
-      }
-      if (ls.jacobian != trim::LayerJacobian::kBroyden) {
-        return Bad(field + ".first_jacobian", "only with jacobian: broyden");
-      }
-    }
     ls.path_simplex = l.first_jacobian() != "fd";
     if (l.has_tolerance()) {
       const v1::Tolerance& lt = l.tolerance();
@@ -867,21 +741,8 @@ absl::StatusOr<ValidatedRequest> ValidateRequest(const v1::TrimRequest& request)
         ls.tolerances.push_back(v > 0 ? v : t.tolerance);
       }
     }
-    if (l.max_iterations() < 0 || l.max_iterations() > 1000) {
-      return Bad(field + ".max_iterations",
-                 absl::StrCat("must be in [1, 1000] (got ", l.max_iterations(), ")"));
-    }
     if (l.max_iterations() > 0) ls.max_iterations = l.max_iterations();
-    if (!std::isfinite(l.jacobian_step_deg()) || l.jacobian_step_deg() < 0 ||
-        l.jacobian_step_deg() > 5) {
-      return Bad(field + ".jacobian_step_deg",
-                 absl::StrCat("must be in (0, 5] (got ", l.jacobian_step_deg(), ")"));
-    }
     if (l.jacobian_step_deg() > 0) ls.jacobian_step_rad = l.jacobian_step_deg() * kDeg;
-    if (!std::isfinite(l.step_limit_deg()) || l.step_limit_deg() < 0) {
-      return Bad(field + ".step_limit_deg",
-                 absl::StrCat("must be > 0 (got ", l.step_limit_deg(), ")"));
-    }
     if (l.step_limit_deg() > 0) ls.step_limit_rad = l.step_limit_deg() * kDeg;
     const size_t n_targets = out.trim.targets.size();
     const size_t n_free = static_cast<size_t>(free);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "core/layer_settings.h"
 #include "rotortrim/v1/trim.pb.h"
 #include "server/trim/trim_spec.h"
 #include "worker/aero/actuator_model.h"
@@ -54,16 +55,9 @@ struct ValidatedRequest {
 };
 absl::StatusOr<ValidatedRequest> ValidateRequest(const v1::TrimRequest& request);
 
-// Per-evaluation deadline (Layer.deadline_s, case key `deadline`): the
-// default when unset (built-in models; external flow solvers, whose runs take
-// hours) and the largest accepted (30 days).
-inline constexpr double kDefaultDeadlineS = 600.0;
-inline constexpr double kDefaultExternalDeadlineS = 86400.0;
-inline constexpr double kMaxDeadlineS = 30 * 86400.0;
-// The deadline an evaluation of `layer` gets, s.
+// Per-evaluation deadline (Layer.deadline_s, case key `deadline`; default
+// and range: core::kDeadline): the deadline an evaluation of `layer` gets, s.
 double DeadlineSeconds(const v1::Layer& layer);
-// The analytic test model's hold per evaluation (Layer.analytic_delay_ms).
-inline constexpr int kMaxAnalyticDelayMs = 3'600'000;
 
 // Size limits, checked before any work (a request past them is refused
 // naming the limit: without them one case could take trimd or every worker
@@ -75,15 +69,12 @@ inline constexpr int kMaxTargets = 6 * (kMaxRotors + 1);
 inline constexpr int kMaxLayers = 8;
 inline constexpr int kMaxTableEntries = 1000;  // radial tables, airfoil stations
 // actuator: radial x azimuthal elements of all rotors.
-inline constexpr long long kMaxGridElements = 10'000'000;
+inline constexpr long long kMaxGridElements = core::kMaxLayerGridElements;
 // actuator with sectional loads: elements whose loads an evaluation returns.
 inline constexpr long long kMaxSectionalElements = 250'000;
 // unsteady: wake vortex elements kept (blades x (span panels + 1) x wake
 // revolutions x steps per revolution, all rotors).
 inline constexpr long long kMaxWakeElements = 250'000;
-
-// Models every worker can evaluate.
-inline constexpr std::array<const char*, 3> kKnownModels = {"actuator", "unsteady", "analytic"};
 
 // External flow solvers (docs/external_solvers.md): a name is 1-64 letters,
 // digits, '_', '-' or '.'; a worker that runs solver NAME advertises the model

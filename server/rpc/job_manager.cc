@@ -695,7 +695,7 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
   if (reattach) {
     task.reattach = EvalTask::Reattach{e->attempts(), e->worker(), e->dispatched_unix_us()};
   }
-  // Validated: at most convert::kMaxDeadlineS, so the milliseconds fit.
+  // Validated: at most core::kDeadline.hi, so the milliseconds fit.
   task.deadline = std::chrono::milliseconds(
       static_cast<int64_t>(convert::DeadlineSeconds(e->settings()) * 1000));
   v1::Assignment& a = task.assignment;

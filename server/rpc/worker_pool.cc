@@ -7,7 +7,7 @@
 #include "server/log/event_log.h"
 #include "server/metrics/metrics.h"
 #include "server/rpc/clock.h"
-#include "worker/aero/model_revision.h"
+#include "core/model_catalogue.h"
 
 namespace rotortrim::server {
 namespace {
@@ -57,7 +57,7 @@ int64_t WorkerPool::Register(const v1::WorkerHello& hello, const std::string& pe
     w.id = id;
     w.info.set_name(hello.name().empty() ? absl::StrCat("worker-", id) : hello.name());
     for (const std::string& model : hello.models()) {
-      const int want = aero::BuiltinModelRevision(model);
+      const int want = core::BuiltinModelRevision(model);
       const auto it = hello.model_revisions().find(model);
       const int got = it == hello.model_revisions().end() ? 0 : it->second;
       if (want != got) {

@@ -9,7 +9,7 @@
 // again: a hung worker does not get every retry. A worker that drains
 // (stopping: SIGTERM, idle exit) is sent nothing more; the dispatch it hands
 // back goes to another worker without counting an attempt. A built-in model offered at another
-// revision than the coordinator's (worker/aero/model_revision.h) is refused:
+// revision than the coordinator's (core/model_catalogue.h) is refused:
 // the worker is not sent its evaluations.
 //
 // Reattach: a worker that reconnects names what it holds from its previous

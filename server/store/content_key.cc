@@ -10,7 +10,9 @@
 #include <cstdint>
 #include <map>
 
-#include "worker/aero/model_revision.h"
+#include "core/layer_settings.h"
+#include "core/model_catalogue.h"
+#include "proto/convert/layer_fields.h"
 
 namespace rotortrim::store {
 namespace {
@@ -42,7 +44,7 @@ std::string Sha256Hex(std::string_view data) {
 
 std::string ContentKey(const v1::Case& c, const v1::Layer& layer,
                        const google::protobuf::RepeatedPtrField<v1::ControlValue>& controls) {
-  return ContentKey(c, layer, controls, aero::BuiltinModelRevision(layer.model()));
+  return ContentKey(c, layer, controls, core::BuiltinModelRevision(layer.model()));
 }
 
 std::string ContentKey(const v1::Case& c, const v1::Layer& layer,
@@ -51,16 +53,9 @@ std::string ContentKey(const v1::Case& c, const v1::Layer& layer,
   v1::Case physics = c;
   physics.clear_name();
   v1::Layer model = layer;  // Newton settings do not change a result
-  model.clear_max_iterations();
-  model.clear_jacobian_step_deg();
-  model.clear_step_limit_deg();
-  model.clear_deadline_s();
-  model.clear_jacobian();
-  model.clear_jacobian_no_refresh();
-  model.clear_first_jacobian();
-  model.clear_tolerance();
-  model.clear_start_shift_deg();
-  model.clear_initial_jacobian_per_deg();
+  for (const core::LayerSetting* setting : core::kLayerSettings) {
+    if (setting->role == core::SettingRole::kNewton) convert::ClearLayerSetting(&model, *setting);
+  }
   std::map<std::string, int64_t> canonical;  // sorted by name
   for (const auto& v : controls) {
     canonical[v.name()] = static_cast<int64_t>(std::llround(v.value_deg() * 1e9));

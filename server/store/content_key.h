@@ -1,7 +1,7 @@
 // Content key of an evaluation: SHA-256 (hex) of a canonical encoding of
 // what determines its result: the case physics (flight, reference, rotors;
 // not the case name), the layer's model settings (not its Newton settings),
-// the revision of a built-in model (worker/aero/model_revision.h) and the
+// the revision of a built-in model (core/model_catalogue.h) and the
 // control values rounded to 1e-9 deg. Equal keys = same evaluation.
 #pragma once
 

@@ -4,8 +4,11 @@
 #pragma once
 
 #include <array>
+#include <numbers>
 #include <string>
 #include <vector>
+
+#include "core/layer_settings.h"
 
 namespace rotortrim::trim {
 
@@ -58,9 +61,10 @@ inline constexpr std::array<const char*, 3> kLayerJacobianNames = {"fd", "broyde
 // One layer: the model a worker runs and the Newton settings for it.
 struct LayerSpec {
   std::string model;  // "actuator", "unsteady", "analytic"
-  int max_iterations = 20;
-  double jacobian_step_rad = 1.745329251994e-3;
-  double step_limit_rad = 8.726646259972e-2;
+  // Defaults: the layer settings catalogue's (core/layer_settings.h).
+  int max_iterations = static_cast<int>(core::kMaxIterations.default_value);
+  double jacobian_step_rad = core::kJacobianStep.default_value * (std::numbers::pi / 180.0);
+  double step_limit_rad = core::kStepLimit.default_value * (std::numbers::pi / 180.0);
   LayerJacobian jacobian = LayerJacobian::kFiniteDifference;
   // broyden / lower-layer: recompute the Jacobian by forward differences when
   // an update fails to reduce the residual (NewtonOptions::refresh_on_stall).

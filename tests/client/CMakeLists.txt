@@ -27,3 +27,7 @@ add_test(NAME watch_progress_test COMMAND watch_progress_test)
 add_executable(sweep_progress_test sweep_progress_test.cc)
 target_link_libraries(sweep_progress_test PRIVATE rotortrim_client GTest::gtest_main)
 add_test(NAME sweep_progress_test COMMAND sweep_progress_test)
+add_executable(layer_rules_test layer_rules_test.cc)
+target_link_libraries(layer_rules_test PRIVATE rotortrim_casefile rotortrim_convert GTest::gmock
+  GTest::gtest_main)
+add_test(NAME layer_rules_test COMMAND layer_rules_test)

@@ -120,7 +120,7 @@ TEST(ParseCaseText, FullCase) {
   EXPECT_EQ(l.azimuthal(), 72);
   EXPECT_DOUBLE_EQ(l.jacobian_step_deg(), 0.1);
   EXPECT_EQ(l.max_iterations(), 20);
-  EXPECT_DOUBLE_EQ(l.step_limit_deg(), 5.0);
+  EXPECT_EQ(l.step_limit_deg(), 0);  // not given: the default applies
 }
 
 TEST(ParseCaseText, DefaultsTablesAndSecondRotor) {
@@ -206,9 +206,10 @@ TEST(ParseCaseText, DefaultsTablesAndSecondRotor) {
   EXPECT_EQ(r->layers(0).inflow(), v1::INFLOW_MODEL_UNSPECIFIED);
   EXPECT_EQ(r->layers(0).radial(), 0);
   EXPECT_EQ(r->layers(0).azimuthal(), 0);
-  EXPECT_DOUBLE_EQ(r->layers(0).jacobian_step_deg(), 0.1);
-  EXPECT_EQ(r->layers(0).max_iterations(), 20);
-  EXPECT_DOUBLE_EQ(r->layers(0).step_limit_deg(), 5.0);
+  // Newton settings not given stay unset (the catalogue's defaults apply).
+  EXPECT_EQ(r->layers(0).jacobian_step_deg(), 0);
+  EXPECT_EQ(r->layers(0).max_iterations(), 0);
+  EXPECT_EQ(r->layers(0).step_limit_deg(), 0);
   EXPECT_EQ(r->layers(1).model(), "actuator");
   EXPECT_EQ(r->layers(1).inflow(), v1::INFLOW_MODEL_UNIFORM);
   EXPECT_EQ(r->layers(1).radial(), 40);
@@ -310,10 +311,10 @@ TEST(ParseCaseText, LinkedControlsPerRotorTargetsFlapAirfoilStationsAndLayerOpti
   EXPECT_FALSE(r->layers(1).sectional_loads());
   EXPECT_EQ(r->layers(1).interference(), "none");
   EXPECT_EQ(r->layers(1).wake(), "developing");
-  EXPECT_EQ(r->layers(0).interference(), "");  // the coordinator fills in the default
-  EXPECT_EQ(r->layers(0).wake(), "");
+  EXPECT_EQ(r->layers(0).interference(), "auto");  // model defaults are written out
+  EXPECT_EQ(r->layers(0).wake(), "developed");
   EXPECT_EQ(r->layers(0).tip_loss(), "prandtl");
-  EXPECT_EQ(r->layers(1).tip_loss(), "");
+  EXPECT_EQ(r->layers(1).tip_loss(), "none");
   EXPECT_EQ(r->layers(2).inflow(), v1::INFLOW_MODEL_UNIFORM);
 }
 
@@ -354,7 +355,7 @@ TEST(ParseCaseText, UnsteadyLayerWithJacobianPolicyAndOwnTolerance) {
   const v1::Layer& l = r->layers(2);
   EXPECT_EQ(l.jacobian(), "lower-layer");
   EXPECT_FALSE(l.jacobian_no_refresh());
-  EXPECT_EQ(l.unsteady().span_panels(), 0);  // default, filled in by the coordinator
+  EXPECT_EQ(l.unsteady().span_panels(), 20);  // the default, written out
 }
 
 TEST(ParseCaseText, ExternalLayerKeepsSolverSettingsAsTextAndADeadline) {
@@ -885,7 +886,7 @@ TEST(ParseCaseText, EveryErrorClassNamesFileLineAndKey) {
             "{model: unsteady, periodic_tolerance: -1,"),
        f + "24: layers[0].periodic_tolerance", "must be > 0"},
       {With("radial: 40", "radial: 40, dpsi: 10"), f + "24: layers[0].dpsi",
-       "not a setting of the actuator model (dpsi is an unsteady-model setting)"},
+       "not a setting of the actuator model (a setting of: unsteady)"},
       {With("radial: 40", "radial: 40, jacobian: newton"), f + "24: layers[0].jacobian",
        "unknown Jacobian policy 'newton' (known: fd, broyden, lower-layer)"},
       {With("radial: 40", "radial: 40, jacobian: lower-layer"), f + "24: layers[0].jacobian",
@@ -941,8 +942,9 @@ TEST(ParseCaseText, EveryErrorClassNamesFileLineAndKey) {
             "model: external, solver: cfd, radial: 40, "),
        f + "24: layers[0].radial", "not a setting of the external model"},
       {With("radial: 40", "radial: 40, solver: cfd"), f + "24: layers[0].solver",
-       "not a setting of the actuator model (solver is an external-solver setting)"},
-      {With("radial: 40", "radial: 40, deadline: 0"), f + "24: layers[0].deadline", "must be > 0"},
+       "not a setting of the actuator model (a setting of: external)"},
+      {With("radial: 40", "radial: 40, deadline: 0"), f + "24: layers[0].deadline",
+       "must be in (0, 2592000] s, got 0"},
       // Tolerances.
       {With("force: 1.0e-6", "force: 0"), f + "22: tolerance.force", "must be > 0"},
       {With("moment: 1.0e-7", "moment: -1e-7"), f + "22: tolerance.moment", "must be > 0"},

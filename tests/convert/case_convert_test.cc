@@ -346,7 +346,7 @@ TEST(ActuatorOptionsFromProto, InflowModelsAndSectionalLoads) {
   l.set_tip_loss("");
   l.set_inflow(static_cast<v1::InflowModel>(9));
   EXPECT_EQ(ActuatorOptionsFromProto(l, "layers[2]").status().message(),
-            "layers[2].inflow: unknown inflow model 9");
+            "layers[2].inflow: unknown inflow model '9' (known: uniform, linear, pitt-peters, bemt)");
 }
 
 TEST(ValidateRequest, LayerJacobianPolicyAndToleranceReachTheTrimSpec) {
@@ -410,19 +410,20 @@ TEST(ValidateRequest, RejectsBadLayerSettingsNamingTheField) {
        },
        "layers[0].first_jacobian: unknown first Jacobian 'secant' (known: simplex, fd)"},
       {[](v1::Layer* l) { l->set_first_jacobian("fd"); },
-       "layers[0].first_jacobian: only with jacobian: broyden"},
+       "layers[0].first_jacobian: only with jacobian: broyden (the other policies measure no first "
+       "Jacobian this way)"},
       {[](v1::Layer* l) { l->mutable_tolerance()->set_moment(-1); },
        "layers[0].tolerance.moment: must be > 0 (got -1)"},
       {[](v1::Layer* l) {
          l->set_model("unsteady");
          l->mutable_unsteady()->set_span_panels(-2);
        },
-       "layers[0].unsteady.span_panels: must be in [1, 500] (got -2)"},
+       "layers[0].unsteady.span_panels: must be in [1, 500], got -2"},
       {[](v1::Layer* l) {
          l->set_model("unsteady");
          l->mutable_unsteady()->set_dpsi_deg(60);
        },
-       "layers[0].unsteady.dpsi_deg: must be in (0, 45] degrees (got 60)"},
+       "layers[0].unsteady.dpsi_deg: must be in (0, 45] degrees, got 60"},
       {[](v1::Layer* l) {
          l->set_model("unsteady");
          l->mutable_unsteady()->set_core("rankine");
@@ -432,9 +433,9 @@ TEST(ValidateRequest, RejectsBadLayerSettingsNamingTheField) {
          l->set_model("unsteady");
          l->mutable_unsteady()->set_max_revolutions(-1);
        },
-       "layers[0].unsteady.max_revolutions: must be in [1, 500] (got -1)"},
+       "layers[0].unsteady.max_revolutions: must be in [1, 500] revolutions, got -1"},
       {[](v1::Layer* l) { l->mutable_unsteady()->set_span_panels(4); },
-       "layers[0].unsteady: unsteady settings given for the 'analytic' model"},
+       "layers[0].unsteady.span_panels: not a setting of the analytic model (a setting of: unsteady)"},
       {[](v1::Layer* l) { l->set_model("external"); },
        "layers[0].external.solver: required for the external model"},
       {[](v1::Layer* l) {
@@ -454,17 +455,17 @@ TEST(ValidateRequest, RejectsBadLayerSettingsNamingTheField) {
          l->mutable_external()->set_solver("cfd");
          l->mutable_unsteady()->set_dpsi_deg(5);
        },
-       "layers[0].unsteady: unsteady settings given for the 'external' model"},
+       "layers[0].unsteady.dpsi_deg: not a setting of the external model (a setting of: unsteady)"},
       {[](v1::Layer* l) { l->mutable_external()->set_solver("cfd"); },
-       "layers[0].external: external-solver settings given for the 'analytic' model"},
+       "layers[0].external.solver: not a setting of the analytic model (a setting of: external)"},
       {[](v1::Layer* l) { l->set_deadline_s(-1); },
-       "layers[0].deadline_s: must be in (0, 2592000] s (got -1)"},
+       "layers[0].deadline_s: must be in (0, 2592000] s, got -1"},
       {[](v1::Layer* l) { l->set_deadline_s(1e300); },
-       "layers[0].deadline_s: must be in (0, 2592000] s (got 1e+300)"},
+       "layers[0].deadline_s: must be in (0, 2592000] s, got 1e+300"},
       {[](v1::Layer* l) { l->set_model("vortex"); },
        "layers[0].model: unknown model 'vortex' (known: actuator, unsteady, external, analytic)"},
       {[](v1::Layer* l) { l->set_wake("developing"); },
-       "layers[0].wake: only for the actuator model, not 'analytic'"},
+       "layers[0].wake: not a setting of the analytic model (a setting of: actuator)"},
       {[](v1::Layer* l) {
          l->set_model("actuator");
          l->set_interference("sometimes");
@@ -484,14 +485,14 @@ TEST(ValidateRequest, RejectsBadLayerSettingsNamingTheField) {
          l->set_model("unsteady");
          l->set_tip_loss("prandtl");
        },
-       "layers[0].tip_loss: only for the actuator model, not 'unsteady'"},
+       "layers[0].tip_loss: not a setting of the unsteady model (a setting of: actuator)"},
       {[](v1::Layer* l) { l->set_analytic_delay_ms(-5); },
-       "layers[0].analytic_delay_ms: must be in [0, 3600000] ms (got -5)"},
+       "layers[0].analytic_delay_ms: must be in [0, 3600000] ms, got -5"},
       {[](v1::Layer* l) {
          l->set_model("actuator");
          l->set_analytic_error("boom");
        },
-       "layers[0].analytic_error: only for the analytic test model, not 'actuator'"},
+       "layers[0].analytic_error: not a setting of the actuator model (a setting of: analytic)"},
   };
   for (const Case& c : cases) {
     v1::TrimRequest req = Coaxial();

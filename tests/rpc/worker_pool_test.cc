@@ -1,5 +1,5 @@
 // WorkerPool: which models a worker is sent, by name and by built-in model
-// revision (worker/aero/model_revision.h). Sends run on the calling thread
+// revision (core/model_catalogue.h). Sends run on the calling thread
 // (after the pool's lock is released), so each check follows the call that
 // caused it without waiting.
 #include "server/rpc/worker_pool.h"
@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "worker/aero/model_revision.h"
+#include "core/model_catalogue.h"
 
 namespace rotortrim::server {
 namespace {
@@ -75,10 +75,10 @@ EvalTask Task(const std::string& id, const std::string& model, Outcome* out) {
 }
 
 TEST(WorkerPoolTest, ABuiltInModelAtAnotherRevisionIsNotSentToThatWorker) {
-  const int unsteady = aero::kUnsteadyModelRevision;
+  const int unsteady = core::kUnsteadyModelRevision;
   WorkerPool pool;
   FakeWorker old = Worker("old", {"actuator", "unsteady"},
-                          {{"actuator", aero::kActuatorModelRevision}, {"unsteady", unsteady + 1}});
+                          {{"actuator", core::kActuatorModelRevision}, {"unsteady", unsteady + 1}});
   old.Connect(pool);
 
   const std::optional<v1::WorkerInfo> info = Find(pool, "old");
@@ -122,7 +122,7 @@ TEST(WorkerPoolTest, AWorkerWithoutRevisionsIsSentExternalSolversOnly) {
   EXPECT_THAT(info->refused_models(),
               ElementsAre("actuator: worker legacy reports no revision of it (a build older "
                           "than this coordinator's revision " +
-                          std::to_string(aero::kActuatorModelRevision) + ")"));
+                          std::to_string(core::kActuatorModelRevision) + ")"));
 
   Outcome built_in, external;
   pool.Submit(Task("JOB-1", "actuator", &built_in));
@@ -148,7 +148,7 @@ struct RecordingWorker {
     hello.set_name(name);
     for (const auto& h : held) *hello.add_held() = h;
     hello.add_models("analytic");
-    (*hello.mutable_model_revisions())["analytic"] = aero::kAnalyticModelRevision;
+    (*hello.mutable_model_revisions())["analytic"] = core::kAnalyticModelRevision;
     id = pool.Register(
         hello, "peer",
         [this](const v1::CoordinatorMessage& m) {
@@ -564,12 +564,12 @@ TEST(WorkerPoolTest, ALostDispatchNamesHowItsWorkerExitedInEitherOrder) {
 }
 
 TEST(WorkerPoolTest, BuiltInRevisionsAreNumberedFromOneAndUnknownNamesHaveNone) {
-  EXPECT_GE(aero::BuiltinModelRevision("actuator"), 1);
-  EXPECT_GE(aero::BuiltinModelRevision("unsteady"), 1);
-  EXPECT_GE(aero::BuiltinModelRevision("analytic"), 1);
-  EXPECT_EQ(aero::BuiltinModelRevision("external"), 0);
-  EXPECT_EQ(aero::BuiltinModelRevision("external:cfd"), 0);
-  EXPECT_EQ(aero::BuiltinModelRevision(""), 0);
+  EXPECT_GE(core::BuiltinModelRevision("actuator"), 1);
+  EXPECT_GE(core::BuiltinModelRevision("unsteady"), 1);
+  EXPECT_GE(core::BuiltinModelRevision("analytic"), 1);
+  EXPECT_EQ(core::BuiltinModelRevision("external"), 0);
+  EXPECT_EQ(core::BuiltinModelRevision("external:cfd"), 0);
+  EXPECT_EQ(core::BuiltinModelRevision(""), 0);
 }
 
 }  // namespace

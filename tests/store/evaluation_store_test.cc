@@ -17,7 +17,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "server/store/content_key.h"
-#include "worker/aero/model_revision.h"
+#include "core/model_catalogue.h"
 
 namespace rotortrim::store {
 namespace {
@@ -772,7 +772,7 @@ TEST(ContentKeyTest, KeyHoldsTheBuiltInModelsRevision) {
   layer.set_model("unsteady");
   google::protobuf::RepeatedPtrField<v1::ControlValue> controls;
   controls.Add()->set_name("main.theta0");
-  const int now = aero::BuiltinModelRevision("unsteady");
+  const int now = core::BuiltinModelRevision("unsteady");
   ASSERT_GE(now, 1);
   // This build's key is the key at this build's revision, and a stored
   // evaluation of another revision has another key (it is never reused).

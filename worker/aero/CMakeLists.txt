@@ -16,7 +16,7 @@ add_library(rotortrim_aero STATIC
   actuator_model.cc)
 # Headers are included as "worker/aero/...": the include root is the repo root.
 target_include_directories(rotortrim_aero PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../..)
-target_link_libraries(rotortrim_aero PUBLIC absl::status absl::statusor absl::strings
+target_link_libraries(rotortrim_aero PUBLIC rotortrim_core absl::status absl::statusor absl::strings
   Eigen3::Eigen)
 # The models are the hot code: -O3 in optimized builds (RelWithDebInfo is -O2
 # otherwise). No fast-math: results stay IEEE, bitwise those of -O2.

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "core/layer_settings.h"
 #include "worker/aero/rotor_case.h"
 
 namespace rotortrim::aero {
@@ -67,8 +68,8 @@ struct ActuatorOptions {
   WakeModel wake = WakeModel::kFullyDeveloped;
   TipLoss tip_loss = TipLoss::kNone;  // kPrandtl needs kUniform, kLinear or kPittPeters inflow
   bool sectional_loads = false;       // fill RotorResult.sectional
-  int radial = 40;                    // radial elements per rotor, >= 1
-  int azimuthal = 72;                 // azimuthal stations per rotor, >= 4
+  int radial = static_cast<int>(core::kRadial.default_value);        // per rotor, >= 1
+  int azimuthal = static_cast<int>(core::kAzimuthal.default_value);  // per rotor, >= 4
   // Per-rotor solve (docs/actuator_model.md): Newton on the inflow ratios and
   // (articulated rotors) the flap angles at the azimuth stations; one
   // iteration = one blade-element sweep of the rotor.

@@ -14,6 +14,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "core/layer_settings.h"
 #include "worker/aero/actuator_model.h"
 #include "worker/aero/rotor_case.h"
 #include "worker/aero/vortex_kernel.h"
@@ -26,11 +27,15 @@ struct UnsteadyOptions {
   // is dt = dpsi / Omega_ref for all rotors. 2 pi / dpsi is rounded to an
   // integer number of steps per revolution (the step actually used is
   // 2 pi / steps).
-  double dpsi = 10.0 * std::numbers::pi / 180.0;
-  int span_panels = 20;              // bound-vortex panels per blade over root_cutout..tip, >= 1
-  int wake_revolutions = 3;          // wake kept for this many reference-rotor revolutions, >= 1
-  int max_revolutions = 8;           // march at most this many revolutions, >= 1
-  double periodic_tolerance = 1e-4;  // on the relative change of revolution-averaged loads, > 0
+  double dpsi = core::kDpsi.default_value * std::numbers::pi / 180.0;
+  // Bound-vortex panels per blade over root_cutout..tip, >= 1.
+  int span_panels = static_cast<int>(core::kSpanPanels.default_value);
+  // Wake kept for this many reference-rotor revolutions, >= 1.
+  int wake_revolutions = static_cast<int>(core::kWakeRevolutions.default_value);
+  // March at most this many revolutions, >= 1.
+  int max_revolutions = static_cast<int>(core::kMaxRevolutions.default_value);
+  // On the relative change of revolution-averaged loads, > 0.
+  double periodic_tolerance = core::kPeriodicTolerance.default_value;
   // The march does not stop on periodicity before this many revolutions
   // (>= 1; capped by max_revolutions).
   int min_revolutions = 1;
@@ -44,7 +49,7 @@ struct UnsteadyOptions {
   // beyond the wake_revolutions of free wake; 0 truncates the wake there.
   // Added once the wake has its full length, if its last revolution is
   // rolled up (near_wake_angle below 2 pi (wake_revolutions - 1)).
-  double far_wake_revolutions = 0.0;
+  double far_wake_revolutions = core::kFarWakeRevolutions.default_value;
   // Where the rolled-up root and tip vortices (wake older than
   // near_wake_angle) sit: false, at the root and tip span nodes; true, at
   // the nodes nearest the centroids of the trailed vorticity inboard and
@@ -59,7 +64,7 @@ struct UnsteadyOptions {
   // Initial core radius r_0 of every filament, in chords of the blade at
   // 0.75 R, > 0; the core grows with age (Squire):
   //   r_c^2 = r_0^2 + 4 alpha delta nu t,  alpha = 1.25643.
-  double core_radius_chords = 0.2;
+  double core_radius_chords = core::kCoreRadius.default_value;
   // Initial core radius of the rolled-up tip and root vortices (wake older
   // than near_wake_angle), in chords at 0.75 R, > 0; same Squire growth.
   double rollup_core_radius_chords = 0.5;

@@ -1,0 +1,30 @@
+// The layer settings of the catalogue (core/layer_settings.h) on the wire:
+// each setting's value read from or written to its field of
+// rotortrim.v1.Layer by the field path the catalogue declares. A field at
+// its zero (0, false, "", absent) is not given: the setting takes its default.
+#pragma once
+
+#include <string>
+
+#include "core/layer_settings.h"
+#include "rotortrim/v1/trim.pb.h"
+
+namespace rotortrim::convert {
+
+// The settings `layer` gives: every catalogued field not at its zero.
+// kSpecial settings appear with an empty value (their adapters check them).
+core::GivenSettings GivenLayerSettings(const v1::Layer& layer);
+
+// Writes `value` of setting `s` (not kSpecial) into its field.
+void SetLayerSetting(v1::Layer* layer, const core::LayerSetting& s,
+                     const core::SettingValue& value);
+
+// Sets the field of `s` back to its zero (the setting is no longer given).
+void ClearLayerSetting(v1::Layer* layer, const core::LayerSetting& s);
+
+// Writes the default of every model setting (SettingRole::kModel) of the
+// layer's model that `layer` does not give, so that equal settings have one
+// form (content keys hash them). A layer of an unknown model is left as is.
+void WriteModelDefaults(v1::Layer* layer);
+
+}  // namespace rotortrim::convert

@@ -1,0 +1,5 @@
+set_property(DIRECTORY PROPERTY LABELS unit)
+add_executable(layer_settings_test layer_settings_test.cc)
+target_link_libraries(layer_settings_test PRIVATE rotortrim_core GTest::gmock GTest::gtest_main)
+target_compile_definitions(layer_settings_test PRIVATE ROTORTRIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_test(NAME layer_settings_test COMMAND layer_settings_test)
