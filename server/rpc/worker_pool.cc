@@ -4,10 +4,10 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "core/model_catalogue.h"
 #include "server/log/event_log.h"
 #include "server/metrics/metrics.h"
 #include "server/rpc/clock.h"
-#include "core/model_catalogue.h"
 
 namespace rotortrim::server {
 namespace {
@@ -51,7 +51,7 @@ int64_t WorkerPool::Register(const v1::WorkerHello& hello, const std::string& pe
   Deferred d;
   int64_t id;
   {
-    std::lock_guard lock(mu_);
+    absl::MutexLock lock(&mu_);
     id = next_id_++;
     Worker& w = workers_[id];
     w.id = id;
@@ -123,7 +123,6 @@ int64_t WorkerPool::Register(const v1::WorkerHello& hello, const std::string& pe
               {"build", hello.build_id()}});
     MatchLocked(d);
   }
-  cv_.notify_all();
   d.Run();
   return id;
 }
@@ -302,7 +301,7 @@ void WorkerPool::OnUnmatchedResultLocked(Worker& w, const v1::EvaluationResult& 
 void WorkerPool::Unregister(int64_t worker_id) {
   Deferred d;
   {
-    std::lock_guard lock(mu_);
+    absl::MutexLock lock(&mu_);
     auto it = workers_.find(worker_id);
     if (it == workers_.end()) return;
     LogEvent(LogLevel::kInfo, "worker_left",
@@ -325,14 +324,14 @@ WorkerPool::Worker* WorkerPool::HeardFromLocked(int64_t worker_id) {
 }
 
 void WorkerPool::OnHeartbeat(int64_t worker_id) {
-  std::lock_guard lock(mu_);
+  absl::MutexLock lock(&mu_);
   HeardFromLocked(worker_id);
 }
 
 void WorkerPool::OnDrain(int64_t worker_id, const v1::Drain& drain) {
   Deferred d;
   {
-    std::lock_guard lock(mu_);
+    absl::MutexLock lock(&mu_);
     Worker* seen = HeardFromLocked(worker_id);
     if (seen == nullptr) return;
     Worker& w = *seen;
@@ -361,7 +360,7 @@ void WorkerPool::OnDrain(int64_t worker_id, const v1::Drain& drain) {
 void WorkerPool::OnWorkerExited(const std::string& name, const std::string& how) {
   std::vector<std::pair<std::function<void(const AttemptEnd&)>, AttemptEnd>> again;
   {
-    std::lock_guard lock(mu_);
+    absl::MutexLock lock(&mu_);
     if (exits_.size() >= kMaxRecent) exits_.erase(exits_.begin());
     exits_[name] = {how, Clock::now()};
     for (auto it = losses_.begin(); it != losses_.end();) {
@@ -380,7 +379,7 @@ void WorkerPool::OnWorkerExited(const std::string& name, const std::string& how)
 void WorkerPool::OnResult(int64_t worker_id, const v1::EvaluationResult& result) {
   Deferred d;
   {
-    std::lock_guard lock(mu_);
+    absl::MutexLock lock(&mu_);
     Worker* seen = HeardFromLocked(worker_id);
     if (seen == nullptr) return;
     Worker& w = *seen;
@@ -419,7 +418,7 @@ void WorkerPool::OnResult(int64_t worker_id, const v1::EvaluationResult& result)
 void WorkerPool::Submit(EvalTask task) {
   Deferred d;
   {
-    std::lock_guard lock(mu_);
+    absl::MutexLock lock(&mu_);
     if (shutdown_) {
       d.calls.push_back([cb = std::move(task.on_done)] {
         cb(absl::UnavailableError("trimd is shutting down"), v1::WorkerInfo{});
@@ -488,7 +487,7 @@ void WorkerPool::CancelJob(const std::string& job_id) {
   Deferred d;
   std::vector<std::pair<SendFn, v1::CoordinatorMessage>> cancels;
   {
-    std::lock_guard lock(mu_);
+    absl::MutexLock lock(&mu_);
     cancelled_jobs_.insert(job_id);
     for (auto it = queue_.begin(); it != queue_.end();) {
       if (it->task.job_id == job_id) {
@@ -523,14 +522,14 @@ void WorkerPool::CancelJob(const std::string& job_id) {
 }
 
 void WorkerPool::ForgetJob(const std::string& job_id) {
-  std::lock_guard lock(mu_);
+  absl::MutexLock lock(&mu_);
   cancelled_jobs_.erase(job_id);
 }
 
 void WorkerPool::Shutdown() {
   Deferred d;
   {
-    std::lock_guard lock(mu_);
+    absl::MutexLock lock(&mu_);
     if (shutdown_) return;
     shutdown_ = true;
     for (Queued& q : queue_) {
@@ -550,24 +549,23 @@ void WorkerPool::Shutdown() {
       if (w.busy) EndAttemptLocked(w, "cancelled", "trimd is shutting down", d);
     }
   }
-  cv_.notify_all();
   d.Run();
 }
 
 std::vector<v1::WorkerInfo> WorkerPool::Workers() {
-  std::lock_guard lock(mu_);
+  absl::MutexLock lock(&mu_);
   std::vector<v1::WorkerInfo> out;
   for (auto& [id, w] : workers_) out.push_back(w.info);
   return out;
 }
 
 int WorkerPool::QueuedCount() {
-  std::lock_guard lock(mu_);
+  absl::MutexLock lock(&mu_);
   return static_cast<int>(queue_.size());
 }
 
 bool WorkerPool::OffersModel(const std::string& model) {
-  std::lock_guard lock(mu_);
+  absl::MutexLock lock(&mu_);
   for (const auto& [id, w] : workers_) {
     if (w.models.count(model)) return true;
   }
@@ -575,7 +573,7 @@ bool WorkerPool::OffersModel(const std::string& model) {
 }
 
 std::string WorkerPool::RefusedOffer(const std::string& model) {
-  std::lock_guard lock(mu_);
+  absl::MutexLock lock(&mu_);
   for (const auto& [id, w] : workers_) {
     if (auto it = w.refused.find(model); it != w.refused.end()) return it->second;
   }
@@ -583,10 +581,12 @@ std::string WorkerPool::RefusedOffer(const std::string& model) {
 }
 
 bool WorkerPool::WaitForWorkers(int n, std::chrono::milliseconds timeout) {
-  std::unique_lock lock(mu_);
-  return cv_.wait_for(lock, timeout, [&] {
+  absl::MutexLock lock(&mu_);
+  auto ready = [this, n]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
     return shutdown_ || static_cast<int>(workers_.size()) >= n;
-  }) && !shutdown_;
+  };
+  mu_.AwaitWithTimeout(absl::Condition(&ready), absl::FromChrono(timeout));
+  return ready() && !shutdown_;
 }
 
 bool WorkerPool::WaitsForAnotherLocked(const Queued& q, int64_t worker_id) const {
@@ -639,9 +639,9 @@ void WorkerPool::MatchLocked(Deferred& d) {
 }
 
 void WorkerPool::Monitor() {
-  std::unique_lock lock(mu_);
+  mu_.Lock();
   while (!shutdown_) {
-    cv_.wait_for(lock, options_.monitor_period, [&] { return shutdown_; });
+    mu_.AwaitWithTimeout(absl::Condition(&shutdown_), absl::FromChrono(options_.monitor_period));
     if (shutdown_) break;
     const auto now = Clock::now();
     Deferred d;
@@ -692,12 +692,13 @@ void WorkerPool::Monitor() {
       it = now - it->second.second > kExplainWindow ? exits_.erase(it) : std::next(it);
     }
     MatchLocked(d);
-    lock.unlock();
+    mu_.Unlock();
     for (auto& drop : drops) drop();
     for (auto& [send, m] : cancels) send(m);
     d.Run();
-    lock.lock();
+    mu_.Lock();
   }
+  mu_.Unlock();
 }
 
 }  // namespace rotortrim::server

@@ -24,19 +24,19 @@
 #pragma once
 
 #include <chrono>
-#include <condition_variable>
 #include <cstdint>
 #include <deque>
 #include <functional>
 #include <map>
-#include <mutex>
 #include <optional>
 #include <set>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "absl/base/thread_annotations.h"
 #include "absl/status/statusor.h"
+#include "absl/synchronization/mutex.h"
 #include "rotortrim/v1/trim.pb.h"
 
 namespace rotortrim::server {
@@ -194,46 +194,52 @@ class WorkerPool {
     void Run();
   };
 
-  void MatchLocked(Deferred& d);
+  void MatchLocked(Deferred& d) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // Places a submitted task: completed by a held result, adopted by the
   // worker running it, awaiting its worker (reattach), or queued. Lock held.
-  void SubmitLocked(Queued q, Deferred& d);
+  void SubmitLocked(Queued q, Deferred& d) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // The worker with this id, its last_seen now; null if it is gone. Lock held.
-  Worker* HeardFromLocked(int64_t worker_id);
+  Worker* HeardFromLocked(int64_t worker_id) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // Whether the worker's allocation ends before `q` is expected to finish.
-  bool OutlastsLocked(const Queued& q, const Worker& w) const;
+  bool OutlastsLocked(const Queued& q, const Worker& w) const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // Whether `q` should wait for another worker rather than go to `worker_id`
   // again: that worker had it already and a connected, unquarantined worker
   // offering its model (and not draining) has not. Lock held.
-  bool WaitsForAnotherLocked(const Queued& q, int64_t worker_id) const;
+  bool WaitsForAnotherLocked(const Queued& q, int64_t worker_id) const
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // Ends the worker's current dispatch: requeue (if `retry` and attempts
   // are left) or fail. Lock held.
   void EndAttemptLocked(Worker& w, const std::string& outcome, const std::string& message,
-                        Deferred& d, bool retry = true);
+                        Deferred& d, bool retry = true) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // Ends dispatch `q` (no longer any worker's current) of worker `w`.
   void EndQueuedLocked(Queued q, Worker* w, v1::WorkerInfo info, int64_t dispatched_us,
                        const std::string& outcome, const std::string& message, Deferred& d,
-                       bool retry);
+                       bool retry) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // Completes `q` with a successful result computed by `info`.
   void CompleteLocked(Queued q, const v1::WorkerInfo& info, int64_t dispatched_us,
-                      const v1::EvaluationResult& result, Deferred& d);
+                      const v1::EvaluationResult& result, Deferred& d)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // A resumed dispatch (EvalTask::reattach) its worker does not hold: ended
   // as lost with `why`, and queued again. Lock held.
-  void ReleaseLocked(Queued q, const std::string& why, Deferred& d);
+  void ReleaseLocked(Queued q, const std::string& why, Deferred& d)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // Makes `q` the worker's current dispatch, held by it since `dispatched_us`.
-  void AdoptLocked(Worker& w, Queued q, int attempt, int64_t dispatched_us, Deferred& d);
+  void AdoptLocked(Worker& w, Queued q, int attempt, int64_t dispatched_us, Deferred& d)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // A result that is not the worker's current dispatch: completes the task it
   // belongs to wherever it is, or is kept as an orphan. Lock held.
-  void OnUnmatchedResultLocked(Worker& w, const v1::EvaluationResult& result, Deferred& d);
+  void OnUnmatchedResultLocked(Worker& w, const v1::EvaluationResult& result, Deferred& d)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   void Monitor();
 
   const WorkerPoolOptions options_;
-  std::mutex mu_;
-  std::condition_variable cv_;  // workers joined, shutdown
-  std::map<int64_t, Worker> workers_;
-  std::deque<Queued> queue_;
-  std::map<std::string, Awaiting> awaiting_;  // evaluation id ->
-  std::map<std::string, Orphan> orphans_;     // evaluation id ->
+  // Guards the pool's state; waits (WaitForWorkers, the monitor's period)
+  // are conditions on it, re-evaluated whenever it is released.
+  absl::Mutex mu_;
+  std::map<int64_t, Worker> workers_ ABSL_GUARDED_BY(mu_);
+  std::deque<Queued> queue_ ABSL_GUARDED_BY(mu_);
+  std::map<std::string, Awaiting> awaiting_ ABSL_GUARDED_BY(mu_);  // evaluation id ->
+  std::map<std::string, Orphan> orphans_ ABSL_GUARDED_BY(mu_);     // evaluation id ->
   // Recent dispatches lost with their worker's stream, and recent worker
   // exits (OnWorkerExited): each explains the other, for a minute.
   struct Loss {
@@ -241,11 +247,13 @@ class WorkerPool {
     std::function<void(const AttemptEnd&)> on_attempt;
     Clock::time_point when;
   };
-  std::deque<Loss> losses_;
-  std::map<std::string, std::pair<std::string, Clock::time_point>> exits_;  // name -> how, when
-  std::set<std::string> cancelled_jobs_;  // their later submissions fail at once
-  int64_t next_id_ = 1;
-  bool shutdown_ = false;
+  std::deque<Loss> losses_ ABSL_GUARDED_BY(mu_);
+  // name -> how, when
+  std::map<std::string, std::pair<std::string, Clock::time_point>> exits_ ABSL_GUARDED_BY(mu_);
+  // Their later submissions fail at once.
+  std::set<std::string> cancelled_jobs_ ABSL_GUARDED_BY(mu_);
+  int64_t next_id_ ABSL_GUARDED_BY(mu_) = 1;
+  bool shutdown_ ABSL_GUARDED_BY(mu_) = false;
   std::thread monitor_;
 };
 
