@@ -23,10 +23,10 @@
 #include <string>
 #include <thread>
 
+#include "core/model_catalogue.h"
 #include "proto/build_info.h"
 #include "proto/channel_security.h"
 #include "proto/convert/case_convert.h"
-#include "core/model_catalogue.h"
 #include "worker/allocation_end.h"
 #include "worker/coordinator_session.h"
 #include "worker/evaluate.h"

@@ -169,7 +169,7 @@ std::optional<SettingError> ValidateLayerSettings(Model model, int index,
 std::string RuleText(const LayerSetting& s) {
   if (s.kind != SettingKind::kNumber && s.kind != SettingKind::kInteger) return "";
   const bool has_lo = std::isfinite(s.lo), has_hi = std::isfinite(s.hi);
-  const std::string prefix = s.kind == SettingKind::kInteger ? "integer " : "";
+  std::string prefix = s.kind == SettingKind::kInteger ? "integer " : "";
   if (has_lo && has_hi) return absl::StrCat(prefix, "in ", Interval(s));
   if (has_lo) return absl::StrCat(prefix, s.lo_open ? "> " : "≥ ", Number(s.lo));
   if (has_hi) return absl::StrCat(prefix, s.hi_open ? "< " : "≤ ", Number(s.hi));

@@ -66,7 +66,8 @@ absl::Status CheckExternal(const v1::ExternalSettings& x, const std::string& fie
 
 double DeadlineSeconds(const v1::Layer& layer) {
   if (layer.deadline_s() > 0) return layer.deadline_s();
-  return core::kDeadline.Default(core::ModelFromName(layer.model()).value_or(core::Model::kAnalytic));
+  return core::kDeadline.Default(
+      core::ModelFromName(layer.model()).value_or(core::Model::kAnalytic));
 }
 
 namespace {

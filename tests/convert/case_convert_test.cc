@@ -345,8 +345,9 @@ TEST(ActuatorOptionsFromProto, InflowModelsAndSectionalLoads) {
   EXPECT_EQ(o->tip_loss, aero::TipLoss::kPrandtl);
   l.set_tip_loss("");
   l.set_inflow(static_cast<v1::InflowModel>(9));
-  EXPECT_EQ(ActuatorOptionsFromProto(l, "layers[2]").status().message(),
-            "layers[2].inflow: unknown inflow model '9' (known: uniform, linear, pitt-peters, bemt)");
+  EXPECT_EQ(
+      ActuatorOptionsFromProto(l, "layers[2]").status().message(),
+      "layers[2].inflow: unknown inflow model '9' (known: uniform, linear, pitt-peters, bemt)");
 }
 
 TEST(ValidateRequest, LayerJacobianPolicyAndToleranceReachTheTrimSpec) {
@@ -435,7 +436,8 @@ TEST(ValidateRequest, RejectsBadLayerSettingsNamingTheField) {
        },
        "layers[0].unsteady.max_revolutions: must be in [1, 500] revolutions, got -1"},
       {[](v1::Layer* l) { l->mutable_unsteady()->set_span_panels(4); },
-       "layers[0].unsteady.span_panels: not a setting of the analytic model (a setting of: unsteady)"},
+       "layers[0].unsteady.span_panels: not a setting of the analytic model (a setting of: "
+       "unsteady)"},
       {[](v1::Layer* l) { l->set_model("external"); },
        "layers[0].external.solver: required for the external model"},
       {[](v1::Layer* l) {

@@ -16,8 +16,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "server/store/content_key.h"
 #include "core/model_catalogue.h"
+#include "server/store/content_key.h"
 
 namespace rotortrim::store {
 namespace {

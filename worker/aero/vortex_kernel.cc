@@ -80,9 +80,9 @@ namespace {
 
 // Vatistas (n = 2) kernel, lanes of W segments accumulated separately and
 // summed in a fixed order.
-ROTORTRIM_KERNEL_CLONES void VatistasLoop(
-    const VortexSegments& s, const double* tx, const double* ty, const double* tz, int begin,
-    int end, double* ux, double* uy, double* uz) {
+ROTORTRIM_KERNEL_CLONES void VatistasLoop(const VortexSegments& s, const double* tx,
+                                          const double* ty, const double* tz, int begin, int end,
+                                          double* ux, double* uy, double* uz) {
   const int n = s.padded_size();
   const double* __restrict ax = s.ax.data();
   const double* __restrict ay = s.ay.data();
