@@ -26,6 +26,7 @@
 #include "client/yaml_tree.h"
 #include "core/layer_settings.h"
 #include "core/model_catalogue.h"
+#include "core/scalar_text.h"
 #include "proto/convert/case_convert.h"
 #include "proto/convert/layer_fields.h"
 
@@ -104,93 +105,11 @@ std::string ShortTag(const std::string& tag) {
   return tag.rfind(kPrefix, 0) == 0 ? absl::StrCat("!!", tag.substr(std::strlen(kPrefix))) : tag;
 }
 
-// YAML's spellings of infinity and not-a-number (rejected as not finite).
-bool IsInfOrNan(std::string s) {
-  if (!s.empty() && (s[0] == '+' || s[0] == '-')) s.erase(0, 1);
-  for (const char* w : {".inf", ".Inf", ".INF", ".nan", ".NaN", ".NAN"}) {
-    if (s == w) return true;
-  }
-  return false;
-}
-
-// A decimal number: [+-] digits (no leading zero unless the digit is the
-// only one), and unless `integer` an optional fraction and exponent
-// ("1", "-0.5", ".5", "3.", "1.2e-3").
-bool IsDecimal(const std::string& s, bool integer) {
-  size_t k = 0;
-  if (k < s.size() && (s[k] == '+' || s[k] == '-')) ++k;
-  const auto digits = [&] {
-    const size_t start = k;
-    while (k < s.size() && std::isdigit(static_cast<unsigned char>(s[k]))) ++k;
-    return k - start;
-  };
-  const size_t int_start = k;
-  const size_t int_digits = digits();
-  if (int_digits > 1 && s[int_start] == '0') return false;
-  if (integer) return int_digits > 0 && k == s.size();
-  size_t frac_digits = 0;
-  if (k < s.size() && s[k] == '.') {
-    ++k;
-    frac_digits = digits();
-  }
-  if (int_digits + frac_digits == 0) return false;
-  if (k < s.size() && (s[k] == 'e' || s[k] == 'E')) {
-    ++k;
-    if (k < s.size() && (s[k] == '+' || s[k] == '-')) ++k;
-    if (digits() == 0) return false;
-  }
-  return k == s.size();
-}
-
-// A scalar's number (YAML's .inf / .nan spellings included; the form is
-// checked by Parser::CheckNumberForm): false unless all of `s` is one.
-bool DecodeNumber(const std::string& s, double* v) {
-  std::string t = s;
-  if (IsInfOrNan(t)) {
-    const bool negative = t[0] == '-';
-    if (t[0] == '+' || t[0] == '-') t.erase(0, 1);
-    const bool nan = t[1] == 'n' || t[1] == 'N';
-    *v = nan ? std::nan("") : (negative ? -HUGE_VAL : HUGE_VAL);
-    return true;
-  }
-  if (!t.empty() && t[0] == '+') t.erase(0, 1);
-  const size_t digit = !t.empty() && t[0] == '-' ? 1 : 0;
-  // from_chars would also read "inf", "nan" and "infinity".
-  if (digit >= t.size() ||
-      !(std::isdigit(static_cast<unsigned char>(t[digit])) || t[digit] == '.')) {
-    return false;
-  }
-  const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), *v);
-  return ec == std::errc() && end == t.data() + t.size();
-}
-
-// A scalar's integer: false unless all of `s` is one within int's range.
-bool DecodeInteger(const std::string& s, int* v) {
-  std::string_view t = s;
-  if (!t.empty() && t[0] == '+') t.remove_prefix(1);
-  const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), *v);
-  return !t.empty() && ec == std::errc() && end == t.data() + t.size();
-}
-
-// YAML 1.1's booleans (true/false, yes/no, on/off, y/n), in lower case,
-// upper case or capitalized.
-bool DecodeBool(const std::string& s, bool* v) {
-  static constexpr std::pair<const char*, bool> kWords[] = {
-      {"true", true}, {"false", false}, {"yes", true}, {"no", false},
-      {"on", true},   {"off", false},   {"y", true},   {"n", false}};
-  for (const auto& [word, value] : kWords) {
-    const std::string lower = word;
-    std::string upper = lower;
-    std::string capital = lower;
-    for (char& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-    capital[0] = upper[0];
-    if (s == lower || s == upper || s == capital) {
-      *v = value;
-      return true;
-    }
-  }
-  return false;
-}
+using core::DecodeBool;
+using core::DecodeInteger;
+using core::DecodeNumber;
+using core::IsDecimal;
+using core::IsInfOrNan;
 
 // The one YAML value of `text` (a --set or layer-key value) into `*value`;
 // else what is wrong with it.
@@ -245,8 +164,6 @@ class Parser {
       : file_(std::move(display_name)), base_dir_(std::move(base_dir)) {}
 
   TrimRequest Parse(const std::string& text, const std::vector<CaseOverride>& overrides);
-  // One layer from its keys' YAML texts (ParseLayerKeys).
-  v1::Layer ParseOneLayer(const std::map<std::string, std::string>& keys);
 
   [[noreturn]] void Fail(const yaml::Node& at, const std::string& path,
                          const std::string& message) const {
@@ -1176,23 +1093,6 @@ TrimRequest Parser::Parse(const std::string& text, const std::vector<CaseOverrid
   return request;
 }
 
-v1::Layer Parser::ParseOneLayer(const std::map<std::string, std::string>& keys) {
-  yaml::Node node = yaml::Node::MakeMap();
-  for (const auto& [key, value] : keys) {
-    if (const std::optional<ControlCharacter> c = FirstControlCharacter(value)) {
-      FailAtLine(1, key, absl::StrFormat("control character 0x%02X: not allowed in YAML", c->byte));
-    }
-    yaml::Node v;
-    if (const std::optional<std::string> error = LoadValue(value, &v)) {
-      FailAtLine(1, key, absl::StrCat("malformed YAML: ", *error));
-    }
-    node.SetValue(key, v);
-  }
-  v1::Layer layer;
-  ParseLayer(node, "", 1, &layer);
-  return layer;
-}
-
 }  // namespace
 
 size_t FirstInvalidUtf8(std::string_view s) {
@@ -1225,16 +1125,6 @@ size_t FirstInvalidUtf8(std::string_view s) {
     k += len;
   }
   return std::string_view::npos;
-}
-
-absl::StatusOr<v1::Layer> ParseLayerKeys(const std::map<std::string, std::string>& keys,
-                                         const std::string& display_name) {
-  Parser parser(display_name, fs::current_path());
-  try {
-    return parser.ParseOneLayer(keys);
-  } catch (const CaseError& e) {
-    return absl::InvalidArgumentError(e.message);
-  }
 }
 
 absl::StatusOr<TrimRequest> ParseCaseText(const std::string& text, const std::string& display_name,

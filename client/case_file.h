@@ -63,11 +63,4 @@ absl::StatusOr<rotortrim::v1::TrimRequest> ParseCaseText(
 // sequence (overlong forms and surrogates are invalid), npos if all is valid.
 size_t FirstInvalidUtf8(std::string_view s);
 
-// One layer of a case file from its keys, each value a YAML text as it would
-// follow "KEY:" in the file (e.g. {"model": "actuator", "inflow": "linear"}):
-// how `trim-eval` reads the built-in model it runs from an external layer's
-// settings. Errors "DISPLAY_NAME:1: KEY: message".
-absl::StatusOr<rotortrim::v1::Layer> ParseLayerKeys(const std::map<std::string, std::string>& keys,
-                                                    const std::string& display_name);
-
 }  // namespace rotortrim::client

@@ -26,7 +26,7 @@ target_link_libraries(rotortrim_external_protocol PUBLIC rotortrim_proto absl::s
 # A built-in model behind the external-solver protocol (docs/external_solvers.md).
 add_executable(trim-eval trim_eval_main.cc)
 target_link_libraries(trim-eval PRIVATE rotortrim_evaluate rotortrim_external_protocol
-  rotortrim_casefile rotortrim_build_info CLI11::CLI11)
+  rotortrim_convert rotortrim_build_info CLI11::CLI11)
 install(TARGETS trim-eval)
 
 # External solvers shipped with rotortrim.

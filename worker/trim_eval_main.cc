@@ -1,7 +1,8 @@
 // trim-eval: rotortrim's own models behind the external-solver protocol
 // (docs/external_solvers.md). It reads request.json, runs the built-in model
 // that the request's settings name (their keys are a case file's layer keys,
-// e.g. {model: actuator, inflow: linear}) and writes result.json. It is the
+// e.g. {model: actuator, inflow: linear}, typed and checked by the layer
+// settings catalogue) and writes result.json. It is the
 // reference implementation of the protocol, the solver of its tests, and a
 // template for wrapping a flow solver:
 //   trim-worker --coordinator HOST:PORT --external act=trim-eval
@@ -14,8 +15,9 @@
 #include <map>
 #include <string>
 
-#include "client/case_file.h"
+#include "absl/strings/str_cat.h"
 #include "proto/build_info.h"
+#include "proto/convert/layer_fields.h"
 #include "worker/evaluate.h"
 #include "worker/external_protocol.h"
 
@@ -50,9 +52,10 @@ int main(int argc, char** argv) {
                 ": settings.model: missing (the built-in model to run: actuator, "
                 "unsteady or analytic)");
   }
-  absl::StatusOr<rotortrim::v1::Layer> layer =
-      rotortrim::client::ParseLayerKeys(keys, request_path + " settings");
-  if (!layer.ok()) return Fail(std::string(layer.status().message()));
+  absl::StatusOr<rotortrim::v1::Layer> layer = rotortrim::convert::LayerFromTexts(keys);
+  if (!layer.ok()) {
+    return Fail(absl::StrCat(request_path, ": settings.", layer.status().message()));
+  }
   if (layer->model() == "external") {
     return Fail(request_path + ": settings.model: external is not a built-in model");
   }

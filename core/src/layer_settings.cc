@@ -5,6 +5,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "core/scalar_text.h"
 
 namespace rotortrim::core {
 namespace {
@@ -94,6 +95,38 @@ const LayerSetting* FindLayerSetting(std::string_view key) {
     if (s->key == key) return s;
   }
   return nullptr;
+}
+
+std::optional<std::string> SettingFromText(const LayerSetting& s, std::string_view text,
+                                           SettingValue* out) {
+  const std::string quoted = absl::StrCat("'", A(text), "'");
+  switch (s.kind) {
+    case SettingKind::kNumber:
+      if (!(IsDecimal(text, false) || IsInfOrNan(text)) || !DecodeNumber(text, &out->number)) {
+        return absl::StrCat("expected a number, got ", quoted);
+      }
+      if (!std::isfinite(out->number)) return absl::StrCat("must be finite, got ", quoted);
+      return std::nullopt;
+    case SettingKind::kInteger: {
+      int v = 0;
+      if (!IsDecimal(text, true) || !DecodeInteger(text, &v)) {
+        return absl::StrCat("expected an integer, got ", quoted);
+      }
+      out->number = v;
+      return std::nullopt;
+    }
+    case SettingKind::kBool:
+      if (!DecodeBool(text, &out->boolean)) {
+        return absl::StrCat("expected true or false, got ", quoted);
+      }
+      return std::nullopt;
+    case SettingKind::kChoice:
+      out->text = std::string(text);
+      return std::nullopt;
+    case SettingKind::kSpecial:
+      break;
+  }
+  return "not a setting given as text";
 }
 
 std::string NotForModelMessage(const LayerSetting& s, Model model) {

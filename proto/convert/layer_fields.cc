@@ -6,6 +6,7 @@
 #include <string_view>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
 #include "core/check.h"
 #include "google/protobuf/descriptor.h"
 #include "google/protobuf/message.h"
@@ -168,6 +169,34 @@ void ClearLayerSetting(v1::Layer* layer, const core::LayerSetting& s) {
   if (Find(*layer, s).message == nullptr) return;
   auto [m, f] = FindMutable(layer, s);
   m->GetReflection()->ClearField(m, f);
+}
+
+absl::StatusOr<v1::Layer> LayerFromTexts(const std::map<std::string, std::string>& texts) {
+  auto bad = [](const std::string& key, const std::string& what) {
+    return absl::InvalidArgumentError(absl::StrCat(key, ": ", what));
+  };
+  const auto model_text = texts.find("model");
+  if (model_text == texts.end()) return bad("model", "missing required key");
+  const std::optional<core::Model> model = core::ModelFromName(model_text->second);
+  if (!model) return bad("model", core::UnknownModelMessage(model_text->second));
+  v1::Layer layer;
+  layer.set_model(model_text->second);
+  core::GivenSettings given;
+  for (const auto& [key, text] : texts) {
+    const core::LayerSetting* s = core::FindLayerSetting(key);
+    if (s == &core::kModelSetting) continue;
+    if (s == nullptr) return bad(key, "unknown key");
+    if (!s->Takes(*model)) return bad(key, core::NotForModelMessage(*s, *model));
+    core::SettingValue v;
+    if (std::optional<std::string> e = core::SettingFromText(*s, text, &v)) return bad(key, *e);
+    given.push_back({s, std::move(v)});
+  }
+  if (std::optional<core::SettingError> e = core::ValidateLayerSettings(*model, 1, given)) {
+    return bad(std::string(e->setting->key), e->message);
+  }
+  for (const core::GivenSetting& g : given) SetLayerSetting(&layer, *g.setting, g.value);
+  WriteModelDefaults(&layer);
+  return layer;
 }
 
 void WriteModelDefaults(v1::Layer* layer) {

@@ -4,8 +4,10 @@
 // its zero (0, false, "", absent) is not given: the setting takes its default.
 #pragma once
 
+#include <map>
 #include <string>
 
+#include "absl/status/statusor.h"
 #include "core/layer_settings.h"
 #include "rotortrim/v1/trim.pb.h"
 
@@ -26,5 +28,12 @@ void ClearLayerSetting(v1::Layer* layer, const core::LayerSetting& s);
 // layer's model that `layer` does not give, so that equal settings have one
 // form (content keys hash them). A layer of an unknown model is left as is.
 void WriteModelDefaults(v1::Layer* layer);
+
+// A layer from its settings as texts, keyed by case-file key (an external
+// layer's `settings` naming a built-in model, e.g. {model: actuator,
+// inflow: linear}): typed as the catalogue declares, every rule of the
+// catalogue checked (as for layer 2 of a trim: position rules do not apply),
+// the model's defaults written out. InvalidArgument "KEY: what is wrong".
+absl::StatusOr<v1::Layer> LayerFromTexts(const std::map<std::string, std::string>& texts);
 
 }  // namespace rotortrim::convert

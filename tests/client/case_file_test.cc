@@ -387,25 +387,6 @@ TEST(ParseCaseText, ExternalLayerKeepsSolverSettingsAsTextAndADeadline) {
   EXPECT_FALSE(x.has_unsteady());
 }
 
-TEST(ParseLayerKeys, ReadsOneLayerFromKeyTextsWithTheCaseFilesChecks) {
-  absl::StatusOr<v1::Layer> l =
-      ParseLayerKeys({{"model", "actuator"}, {"inflow", "linear"}, {"radial", "24"}}, "req");
-  ASSERT_TRUE(l.ok()) << l.status();
-  EXPECT_EQ(l->model(), "actuator");
-  EXPECT_EQ(l->inflow(), v1::INFLOW_MODEL_LINEAR);
-  EXPECT_EQ(l->radial(), 24);
-  EXPECT_EQ(l->azimuthal(), 72);  // the case file's default
-  l = ParseLayerKeys({{"model", "unsteady"}, {"dpsi", "15"}}, "req");
-  ASSERT_TRUE(l.ok()) << l.status();
-  EXPECT_DOUBLE_EQ(l->unsteady().dpsi_deg(), 15);
-  l = ParseLayerKeys({{"model", "actuator"}, {"radial", "many"}}, "req");
-  ASSERT_FALSE(l.ok());
-  EXPECT_THAT(std::string(l.status().message()), HasSubstr("radial: expected an integer"));
-  l = ParseLayerKeys({{"model", "actuator"}, {"dpsi", "10"}}, "req");
-  ASSERT_FALSE(l.ok());
-  EXPECT_THAT(std::string(l.status().message()), HasSubstr("dpsi: not a setting of the actuator"));
-}
-
 TEST(ParseCaseText, ALinkedControlCountsOnceAgainstTheTargets) {
   // Three targets, and main.theta0 / main.theta1c behind one link: 2 free controls.
   const std::string text = With("  main.theta0:  {init: 9.0}\n  main.theta1c: {init: 0.0}\n",

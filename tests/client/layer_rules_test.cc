@@ -6,7 +6,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -207,6 +209,44 @@ TEST(LayerRules, TheParsedRequestHoldsEveryModelSettingAndOnlyTheGivenNewtonOnes
   EXPECT_EQ(l.max_iterations(), 0);  // not given: the catalogue's default applies
   // What trimd stores is what trimctl sent.
   EXPECT_EQ(convert::WithModelDefaults(r).SerializeAsString(), r.SerializeAsString());
+}
+
+// An external layer's settings naming a built-in model (trim-eval): texts
+// typed and checked by the same catalogue.
+TEST(LayerFromTexts, ReadsALayerFromSettingTextsWithTheCataloguesRules) {
+  absl::StatusOr<v1::Layer> l =
+      convert::LayerFromTexts({{"model", "actuator"}, {"inflow", "linear"}, {"radial", "24"}});
+  ASSERT_TRUE(l.ok()) << l.status();
+  EXPECT_EQ(l->model(), "actuator");
+  EXPECT_EQ(l->inflow(), v1::INFLOW_MODEL_LINEAR);
+  EXPECT_EQ(l->radial(), 24);
+  EXPECT_EQ(l->azimuthal(), 72);  // the catalogue's default, written out
+  l = convert::LayerFromTexts({{"model", "unsteady"}, {"dpsi", "15"}, {"histories", "yes"}});
+  ASSERT_TRUE(l.ok()) << l.status();
+  EXPECT_DOUBLE_EQ(l->unsteady().dpsi_deg(), 15);
+  EXPECT_TRUE(l->unsteady().histories());
+  const std::vector<std::pair<std::map<std::string, std::string>, std::string>> bad = {
+      {{{"model", "actuator"}, {"radial", "many"}}, "radial: expected an integer, got 'many'"},
+      {{{"model", "actuator"}, {"radial", "0x10"}}, "radial: expected an integer, got '0x10'"},
+      {{{"model", "actuator"}, {"dpsi", "10"}},
+       "dpsi: not a setting of the actuator model (a setting of: unsteady)"},
+      {{{"model", "unsteady"}, {"dpsi", "60"}}, "dpsi: must be in (0, 45] degrees, got 60"},
+      {{{"model", "unsteady"}, {"dpsi", ".nan"}}, "dpsi: must be finite, got '.nan'"},
+      {{{"model", "unsteady"}, {"core", "rankine"}},
+       "core: unknown core model 'rankine' (known: vatistas, lamb_oseen)"},
+      {{{"model", "actuator"}, {"inflow", "bemt"}, {"tip_loss", "prandtl"}},
+       "tip_loss: prandtl is for uniform, linear and pitt-peters inflow (bemt already applies "
+       "Prandtl's loss in every annulus)"},
+      {{{"model", "actuator"}, {"radials", "4"}}, "radials: unknown key"},
+      {{{"model", "vortex"}},
+       "model: unknown model 'vortex' (known: actuator, unsteady, external, analytic)"},
+      {{{"radial", "4"}}, "model: missing required key"},
+  };
+  for (const auto& [texts, message] : bad) {
+    l = convert::LayerFromTexts(texts);
+    ASSERT_FALSE(l.ok()) << message;
+    EXPECT_EQ(l.status().message(), message);
+  }
 }
 
 }  // namespace

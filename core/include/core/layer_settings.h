@@ -513,6 +513,12 @@ struct SettingError {
   std::string message;
 };
 
+// The value of `s` (not kSpecial) written as `text` (an external layer's
+// settings, which are texts): *out on success, else what is wrong ("expected
+// an integer, got 'many'"). The value's rule is not checked here.
+std::optional<std::string> SettingFromText(const LayerSetting& s, std::string_view text,
+                                           SettingValue* out);
+
 // "not a setting of the actuator model (a setting of: unsteady)".
 std::string NotForModelMessage(const LayerSetting& s, Model model);
 
