@@ -117,29 +117,32 @@ JobManager::JobManager(store::EvaluationStore* store, WorkerPool* pool, JobManag
 JobManager::~JobManager() { Shutdown(); }
 
 int JobManager::ActiveJobs() {
-  std::lock_guard lock(mu_);
+  absl::MutexLock lock(&mu_);
   return static_cast<int>(jobs_.size());
 }
 
 int JobManager::RunningJobs() {
-  std::lock_guard lock(mu_);
+  absl::MutexLock lock(&mu_);
   return running_;
 }
 
 void JobManager::RunnerLoop() {
-  std::unique_lock lock(mu_);
+  auto runnable = [this]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+    return shutdown_ || !runnable_.empty();
+  };
+  absl::MutexLock lock(&mu_);
   while (true) {
-    runnable_cv_.wait(lock, [&] { return shutdown_ || !runnable_.empty(); });
+    mu_.Await(absl::Condition(&runnable));
     if (shutdown_) return;
     std::shared_ptr<JobState> state = std::move(runnable_.front());
     runnable_.pop_front();
     ++running_;
-    lock.unlock();
+    mu_.Unlock();
     Run(state);
     const std::string id = state->job.id();  // constant once started
     pool_->ForgetJob(id);
     state.reset();
-    lock.lock();
+    mu_.Lock();
     --running_;
     // Ended (or left to the next trimd at shutdown): its record is the
     // store's; watchers still attached keep their own reference.
@@ -148,7 +151,7 @@ void JobManager::RunnerLoop() {
 }
 
 std::shared_ptr<JobManager::JobState> JobManager::Find(const std::string& id) {
-  std::lock_guard lock(mu_);
+  absl::MutexLock lock(&mu_);
   auto it = jobs_.find(id);
   return it == jobs_.end() ? nullptr : it->second;
 }
@@ -219,12 +222,11 @@ absl::Status JobManager::SeedHints(const std::string& job_id, JobState* state) {
 
 void JobManager::Start(std::shared_ptr<JobState> state) {
   {
-    std::lock_guard lock(mu_);
+    absl::MutexLock lock(&mu_);
     const std::string id = state->job.id();
     jobs_[id] = state;
     runnable_.push_back(std::move(state));
   }
-  runnable_cv_.notify_one();
 }
 
 absl::StatusOr<v1::Job> JobManager::Get(const std::string& id) {
@@ -253,7 +255,7 @@ absl::StatusOr<v1::Job> JobManager::Cancel(const std::string& id) {
   s->cancel = true;
   bool queued = false;
   {
-    std::lock_guard lock(mu_);
+    absl::MutexLock lock(&mu_);
     if (auto it = std::find(runnable_.begin(), runnable_.end(), s); it != runnable_.end()) {
       runnable_.erase(it);  // never started: it ends here, not after a runner frees
       queued = true;
@@ -261,7 +263,7 @@ absl::StatusOr<v1::Job> JobManager::Cancel(const std::string& id) {
   }
   if (queued) {
     Run(s);
-    std::lock_guard lock(mu_);
+    absl::MutexLock lock(&mu_);
     jobs_.erase(id);
   } else {
     pool_->CancelJob(id);
@@ -502,18 +504,17 @@ absl::Status JobManager::ResumeUnfinished() {
 
 void JobManager::Shutdown() {
   {
-    std::lock_guard lock(mu_);
+    absl::MutexLock lock(&mu_);
     shutdown_ = true;
     for (auto& [id, s] : jobs_) s->cancel = true;
     runnable_.clear();  // never started: still queued in the store
   }
-  runnable_cv_.notify_all();
   pool_->Shutdown();
   for (std::thread& t : runners_) {
     if (t.joinable()) t.join();
   }
   {
-    std::lock_guard lock(mu_);
+    absl::MutexLock lock(&mu_);
     for (auto& [id, s] : jobs_) {
       // A clean stop: the next trimd's resume of this job is no crash retry.
       if (s->resumed) Checked(store_->ClearResumed(id), "job " + id);
@@ -601,7 +602,7 @@ void JobManager::Evaluate(const std::shared_ptr<JobState>& state, std::shared_pt
   if (reuse) {
     std::optional<v1::Evaluation> found;
     {
-      std::lock_guard lock(inflight_mu_);
+      absl::MutexLock lock(&inflight_mu_);
       if (auto it = recent_.find(e->content_key()); it != recent_.end()) {
         v1::Evaluation src;
         src.set_id(it->second.source_id);
@@ -637,7 +638,7 @@ void JobManager::Evaluate(const std::shared_ptr<JobState>& state, std::shared_pt
   }
   // 3. The same evaluation in flight for another point or job: join it.
   {
-    std::lock_guard lock(inflight_mu_);
+    absl::MutexLock lock(&inflight_mu_);
     auto it = reuse ? inflight_.find(e->content_key()) : inflight_.end();
     if (it != inflight_.end()) {
       it->second.push_back([this, state, e, done](absl::StatusOr<v1::EvaluationResult> r,
@@ -776,7 +777,7 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
       }
       std::vector<Waiter> waiters;
       if (leads) {
-        std::lock_guard lock(inflight_mu_);
+        absl::MutexLock lock(&inflight_mu_);
         if (auto it = inflight_.find(e->content_key()); it != inflight_.end()) {
           waiters = std::move(it->second);
           inflight_.erase(it);
@@ -820,7 +821,7 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
     }
     std::vector<Waiter> waiters;
     if (leads) {
-      std::lock_guard lock(inflight_mu_);
+      absl::MutexLock lock(&inflight_mu_);
       auto it = inflight_.find(e->content_key());
       if (it != inflight_.end()) {
         waiters = std::move(it->second);
@@ -831,7 +832,7 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
     if (leads && r.ok()) {
       // Its row is queued before this: once committed, the store answers.
       store_->AfterCommit([this, key = e->content_key(), id = e->id()] {
-        std::lock_guard lock(inflight_mu_);
+        absl::MutexLock lock(&inflight_mu_);
         auto it = recent_.find(key);
         if (it != recent_.end() && it->second.source_id == id) recent_.erase(it);
       });
