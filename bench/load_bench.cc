@@ -69,7 +69,7 @@ v1::TrimRequest GoodJob(int k, int delay_ms) {
   req.mutable_tolerance()->set_moment(1e-11);
   v1::Layer* l = req.add_layers();
   l->set_model("analytic");
-  l->set_analytic_delay_ms(delay_ms);
+  l->mutable_analytic_test()->set_delay_ms(delay_ms);
   return req;
 }
 

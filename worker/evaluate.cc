@@ -36,11 +36,11 @@ v1::EvaluationResult Evaluate(const v1::Assignment& a, const aero::Partition& pa
   if (!controls.ok()) return fail(controls.status());
 
   if (a.layer().model() == "analytic") {
-    if (!a.layer().analytic_error().empty()) {
-      return fail(absl::InternalError(a.layer().analytic_error()));
+    if (!a.layer().analytic_test().error().empty()) {
+      return fail(absl::InternalError(a.layer().analytic_test().error()));
     }
     // The test model's optional hold, in slices so a cancellation stops it.
-    const auto until = t0 + std::chrono::milliseconds(std::max(0, a.layer().analytic_delay_ms()));
+    const auto until = t0 + std::chrono::milliseconds(std::max(0, a.layer().analytic_test().delay_ms()));
     while (std::chrono::steady_clock::now() < until) {
       if (cancelled && cancelled())
         return fail(absl::CancelledError("cancelled by the coordinator"));

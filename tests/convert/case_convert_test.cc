@@ -488,13 +488,13 @@ TEST(ValidateRequest, RejectsBadLayerSettingsNamingTheField) {
          l->set_tip_loss("prandtl");
        },
        "layers[0].tip_loss: not a setting of the unsteady model (a setting of: actuator)"},
-      {[](v1::Layer* l) { l->set_analytic_delay_ms(-5); },
-       "layers[0].analytic_delay_ms: must be in [0, 3600000] ms, got -5"},
+      {[](v1::Layer* l) { l->mutable_analytic_test()->set_delay_ms(-5); },
+       "layers[0].analytic_test.delay_ms: must be in [0, 3600000] ms, got -5"},
       {[](v1::Layer* l) {
          l->set_model("actuator");
-         l->set_analytic_error("boom");
+         l->mutable_analytic_test()->set_error("boom");
        },
-       "layers[0].analytic_error: not a setting of the actuator model (a setting of: analytic)"},
+       "layers[0].analytic_test.error: not a setting of the actuator model (a setting of: analytic)"},
   };
   for (const Case& c : cases) {
     v1::TrimRequest req = Coaxial();

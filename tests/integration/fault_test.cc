@@ -57,7 +57,7 @@ v1::TrimRequest AnalyticJob(int delay_ms) {
   req.mutable_tolerance()->set_moment(1e-11);
   v1::Layer* l = req.add_layers();
   l->set_model("analytic");
-  l->set_analytic_delay_ms(delay_ms);
+  l->mutable_analytic_test()->set_delay_ms(delay_ms);
   return req;
 }
 
@@ -590,12 +590,12 @@ TEST_F(FaultTest, DurationsAndCountsOutOfRangeAreRefusedNamingTheField) {
   }
   {
     v1::TrimRequest req = AnalyticJob(0);
-    req.mutable_layers(0)->set_analytic_delay_ms(2'000'000'000);
+    req.mutable_layers(0)->mutable_analytic_test()->set_delay_ms(2'000'000'000);
     grpc::ClientContext ctx;
     v1::SubmitTrimResponse resp;
     const grpc::Status s = stub_->SubmitTrim(&ctx, req, &resp);
     EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-    EXPECT_NE(s.error_message().find("analytic_delay_ms: must be in [0, 3600000] ms"),
+    EXPECT_NE(s.error_message().find("analytic_test.delay_ms: must be in [0, 3600000] ms"),
               std::string::npos)
         << s.error_message();
   }
@@ -953,7 +953,7 @@ TEST_F(FaultTest, AJobTrimdDiesResumingTwiceInARowFailsInsteadOfResumingAgain) {
 // when every attempt fails the job fails with that message.
 TEST_F(FaultTest, FailedEvaluationIsRetriedThenFailsTheJobWithTheWorkersMessage) {
   v1::TrimRequest req = AnalyticJob(0);
-  req.mutable_layers(0)->set_analytic_error("synthetic model failure");
+  req.mutable_layers(0)->mutable_analytic_test()->set_error("synthetic model failure");
   const auto [job, attempts] = RunOnTwoWorkers(req);
   ASSERT_EQ(job.status(), v1::JOB_STATUS_FAILED);
   EXPECT_NE(job.message().find("synthetic model failure"), std::string::npos) << job.message();
@@ -984,7 +984,7 @@ TEST_F(FaultTest, CancelStopsALongUnsteadyEvaluationOnAllRanks) {
   v1::TrimRequest req = AnalyticJob(0);
   v1::Layer* l = req.mutable_layers(0);
   l->set_model("unsteady");
-  l->set_analytic_delay_ms(0);
+  l->mutable_analytic_test()->set_delay_ms(0);
   v1::UnsteadySettings* u = l->mutable_unsteady();
   u->set_dpsi_deg(5);
   u->set_span_panels(20);

@@ -67,7 +67,7 @@ class WatchTest : public ::testing::Test {
     req.mutable_tolerance()->set_moment(1e-11);
     v1::Layer* l = req.add_layers();
     l->set_model("analytic");
-    l->set_analytic_delay_ms(150);
+    l->mutable_analytic_test()->set_delay_ms(150);
     req.set_no_reuse(true);
     grpc::ClientContext ctx;
     v1::SubmitTrimResponse resp;

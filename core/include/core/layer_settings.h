@@ -443,14 +443,14 @@ inline constexpr LayerSetting kSolverSettings{
 
 // --- analytic test model (wire only) ----------------------------------------
 
-inline constexpr LayerSetting kAnalyticDelay{.field = "analytic_delay_ms",
+inline constexpr LayerSetting kAnalyticDelay{.field = "analytic_test.delay_ms",
                                              .kind = SettingKind::kInteger,
                                              .role = SettingRole::kModel,
                                              .models = Only(Model::kAnalytic),
                                              .unit = "ms",
                                              .lo = 0,
                                              .hi = 3'600'000};
-inline constexpr LayerSetting kAnalyticError{.field = "analytic_error",
+inline constexpr LayerSetting kAnalyticError{.field = "analytic_test.error",
                                              .kind = SettingKind::kSpecial,
                                              .role = SettingRole::kModel,
                                              .models = Only(Model::kAnalytic)};
