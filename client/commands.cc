@@ -12,6 +12,7 @@
 #include "client/local_server.h"
 #include "client/query_filters.h"
 #include "client/store_backup.h"
+#include "client/sweep_state.h"
 #include "client/trimd_client.h"
 #include "proto/convert/case_convert.h"
 #include "rotortrim/v1/trim.grpc.pb.h"
@@ -58,6 +59,9 @@ void PrintJob(const v1::Job& job, const std::string& format) {
     std::cout << JobToTable(job);
   }
 }
+
+// QueryEvaluationsRequest.job_ids: at most this many (trim.proto).
+constexpr size_t kMaxQueryJobIds = 10000;
 
 // Every evaluation `req` selects (at most `limit`; 0: all), page by page.
 // Returns kOk, or the exit code of the RPC error it printed.
@@ -236,8 +240,28 @@ int CmdEvals(const GlobalOptions& g, const EvalsQuery& q) {
     }
     *req.add_ranges() = std::move(*r);
   }
+  bool no_jobs = false;  // a sweep whose state file records no job yet
+  if (!q.sweep_state.empty()) {
+    absl::StatusOr<std::vector<std::string>> ids = SweepJobIds(q.sweep_state);
+    if (!ids.ok()) {
+      std::cerr << "trimctl: --sweep " << ids.status().message() << "\n";
+      return kBadInput;
+    }
+    if (ids->size() > kMaxQueryJobIds) {
+      std::cerr << "trimctl: --sweep " << q.sweep_state << ": " << ids->size()
+                << " jobs, more than the " << kMaxQueryJobIds << " one query can select\n";
+      return kBadInput;
+    }
+    no_jobs = ids->empty();
+    for (std::string& id : *ids) req.add_job_ids(std::move(id));
+  }
   std::vector<v1::Evaluation> evals;
-  if (int rc = FetchEvaluations(g, req, q.limit, &evals); rc != kOk) return rc;
+  if (no_jobs) {
+    std::cerr << "trimctl: --sweep " << q.sweep_state
+              << ": no point has been submitted yet, so no evaluations\n";
+  } else if (int rc = FetchEvaluations(g, req, q.limit, &evals); rc != kOk) {
+    return rc;
+  }
   if (q.format == "json") {
     nlohmann::ordered_json arr = nlohmann::ordered_json::array();
     for (const auto& e : evals) arr.push_back(EvaluationToJson(e));

@@ -32,6 +32,7 @@ struct EvalsQuery {
   int layer = 0;                   // 1-based
   std::string since, until;        // ISO 8601: finished at or after / before
   std::vector<std::string> where;  // ranges (client/query_filters.h)
+  std::string sweep_state;         // a `trimctl sweep` state file: only its jobs
   std::string sort;                // FIELD or -FIELD
   std::string format = "table";
   int limit = 0;

@@ -95,6 +95,9 @@ int Main(int argc, char** argv) {
                     "FIELD>=V; FIELD a flight condition (advance_ratio, speed_m_s, "
                     "density_kg_m3, speed_of_sound_m_s), a load (CFY), a rotor's result "
                     "(main.CT) or a control (main.theta0, deg)");
+  evals->add_option("--sweep", eq.sweep_state,
+                    "only evaluations of the jobs a `trimctl sweep` state file records (every "
+                    "point, every layer)");
   evals->add_option("--sort", eq.sort,
                     "order by FIELD (a --where field, dispatched, finished); "
                     "-FIELD: descending");

@@ -7,8 +7,10 @@
 #include <cerrno>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "absl/strings/str_cat.h"
@@ -225,6 +227,9 @@ std::string PointLine(size_t index, const PointRecord& p) {
 }  // namespace
 
 absl::StatusOr<std::optional<SweepState>> LoadSweepState(const std::string& path) {
+  if (std::error_code ec; std::filesystem::is_directory(path, ec)) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": a directory, not a sweep state file"));
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     if (errno == ENOENT) return std::optional<SweepState>();
@@ -269,6 +274,20 @@ absl::StatusOr<std::optional<SweepState>> LoadSweepState(const std::string& path
     return absl::InvalidArgumentError(absl::StrCat(path, ": not a sweep state file (empty)"));
   }
   return std::optional<SweepState>(std::move(s));
+}
+
+absl::StatusOr<std::vector<std::string>> SweepJobIds(const std::string& path) {
+  absl::StatusOr<std::optional<SweepState>> loaded = LoadSweepState(path);
+  if (!loaded.ok()) return loaded.status();
+  if (!loaded->has_value()) {
+    return absl::NotFoundError(absl::StrCat(path, ": no such sweep state file"));
+  }
+  std::vector<std::string> ids;
+  std::set<std::string> seen;
+  for (const PointRecord& p : (*loaded)->points) {
+    if (!p.job_id.empty() && seen.insert(p.job_id).second) ids.push_back(p.job_id);
+  }
+  return ids;
 }
 
 absl::Status SaveSweepState(const std::string& path, const SweepState& state) {

@@ -88,6 +88,11 @@ struct SweepState {
 // line) when it is not a sweep state file. A last line without its newline (a
 // write cut short) is ignored.
 absl::StatusOr<std::optional<SweepState>> LoadSweepState(const std::string& path);
+// The job ids a state file records (each point's current job: submitted and
+// finished points; pending ones have none), in point order, each once.
+// NotFound / InvalidArgument naming the file when it is missing, unreadable
+// or not a sweep state file.
+absl::StatusOr<std::vector<std::string>> SweepJobIds(const std::string& path);
 // Writes the whole state, compacted, atomically.
 absl::Status SaveSweepState(const std::string& path, const SweepState& state);
 // Appends point `index`'s record to a state file that SaveSweepState wrote.

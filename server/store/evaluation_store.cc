@@ -1074,6 +1074,16 @@ absl::StatusOr<Sql> FilterSql(sqlite3* db, const EvaluationFilter& f) {
     q.text += " AND e.job_id = ?";
     q.binds.emplace_back(f.job_id);
   }
+  if (!f.job_ids.empty()) {
+    if (f.job_ids.size() > kMaxFilterJobIds) {
+      return absl::InvalidArgumentError(absl::StrCat("job_ids: at most ", kMaxFilterJobIds,
+                                                     " job ids (got ", f.job_ids.size(), ")"));
+    }
+    q.text += " AND e.job_id IN (?";
+    for (size_t i = 1; i < f.job_ids.size(); ++i) q.text += ", ?";
+    q.text += ")";
+    for (const std::string& id : f.job_ids) q.binds.emplace_back(id);
+  }
   if (f.status != v1::EVALUATION_STATUS_UNSPECIFIED) {
     q.text += " AND e.status = ?";
     q.binds.emplace_back(static_cast<int64_t>(f.status));
@@ -1110,7 +1120,7 @@ absl::StatusOr<Sql> FilterSql(sqlite3* db, const EvaluationFilter& f) {
   // Whether a job, case or flight condition narrows the rows to a few jobs'
   // evaluations (found by evaluations_job): control ranges are then checked
   // row by row instead of listing every evaluation in them.
-  bool narrowed = !f.job_id.empty() || !f.case_name.empty();
+  bool narrowed = !f.job_id.empty() || !f.job_ids.empty() || !f.case_name.empty();
   for (const RangeFilter& r : f.ranges) {
     for (const char* c : kFlightColumns) narrowed = narrowed || r.field == c;
   }

@@ -42,10 +42,16 @@ struct RangeFilter {
   bool min_inclusive = true, max_inclusive = true;
 };
 
+// At most this many EvaluationFilter::job_ids (one SQL parameter each).
+inline constexpr size_t kMaxFilterJobIds = 10000;
+
 struct EvaluationFilter {
   std::string job_id;                                               // empty: any
   v1::EvaluationStatus status = v1::EVALUATION_STATUS_UNSPECIFIED;  // any
   std::string model;                                                // empty: any
+  // Evaluations of any of these jobs (e.g. a sweep's); empty: any. With
+  // job_id both must hold. At most kMaxFilterJobIds.
+  std::vector<std::string> job_ids;
   // The case's name; also selects the points of a `trimctl sweep` of it
   // (named "NAME [KEY=VALUE ...]"). Empty: any.
   std::string case_name;

@@ -218,6 +218,36 @@ TEST_F(SweepStateTest, MissingFileIsNoStateAndOthersAreErrors) {
               HasSubstr("cut.json:1: corrupt sweep state file"));
 }
 
+TEST_F(SweepStateTest, JobIdsAreThoseOfSubmittedAndFinishedPointsOnce) {
+  SweepState st;
+  st.spec = Spec();
+  st.points.resize(4);
+  st.points[0].state = PointState::kFinished;
+  st.points[0].job_id = "t1";
+  st.points[2].state = PointState::kSubmitted;
+  st.points[2].job_id = "t2";
+  st.points[3].state = PointState::kSubmitted;
+  st.points[3].job_id = "t1";
+  const std::string path = dir_ + "/s.json";
+  ASSERT_TRUE(SaveSweepState(path, st).ok());
+  absl::StatusOr<std::vector<std::string>> ids = SweepJobIds(path);
+  ASSERT_TRUE(ids.ok()) << ids.status();
+  EXPECT_EQ(*ids, (std::vector<std::string>{"t1", "t2"}));
+  st.points = {PointRecord{}};  // nothing submitted yet: no jobs
+  ASSERT_TRUE(SaveSweepState(path, st).ok());
+  ids = SweepJobIds(path);
+  ASSERT_TRUE(ids.ok()) << ids.status();
+  EXPECT_TRUE(ids->empty());
+  // A missing or malformed file is an error naming it.
+  EXPECT_EQ(SweepJobIds(dir_ + "/absent.json").status().code(), absl::StatusCode::kNotFound);
+  EXPECT_THAT(SweepJobIds(dir_ + "/absent.json").status().message(),
+              HasSubstr("absent.json: no such sweep state file"));
+  std::ofstream(dir_ + "/other.json") << "not json\n";
+  EXPECT_THAT(SweepJobIds(dir_ + "/other.json").status().message(),
+              HasSubstr("other.json:1: corrupt sweep state file"));
+  EXPECT_EQ(SweepJobIds(dir_).status().message(), dir_ + ": a directory, not a sweep state file");
+}
+
 TEST_F(SweepStateTest, AppendedRecordsWinAndATornLastLineIsIgnored) {
   SweepState st;
   st.spec = Spec();

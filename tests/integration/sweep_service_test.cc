@@ -9,6 +9,7 @@
 #include <sys/file.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -191,6 +192,123 @@ TEST_F(SweepServiceTest, RunsRerunsFromItsStateAndResumesAfterACrash) {
                               "against flight.advance_ratio=0.1,0.2)"),
             std::string::npos)
       << other.output;
+}
+
+// The `job` column of each row of `trimctl evals --format csv` (the header
+// checked and left out).
+std::vector<std::string> CsvJobs(const std::string& csv) {
+  std::vector<std::string> jobs;
+  const std::vector<std::string> lines = Lines(csv);
+  EXPECT_FALSE(lines.empty());
+  if (lines.empty()) return jobs;
+  EXPECT_EQ(lines[0].rfind("id,job,layer,", 0), 0u) << lines[0];
+  for (size_t i = 1; i < lines.size(); ++i) {
+    const size_t a = lines[i].find(','), b = lines[i].find(',', a + 1);
+    EXPECT_NE(b, std::string::npos) << lines[i];
+    if (b != std::string::npos) jobs.push_back(lines[i].substr(a + 1, b - a - 1));
+  }
+  return jobs;
+}
+
+// `trimctl evals --sweep STATE` through a shared trimd: the evaluations of
+// the jobs the sweep's state file records, those only, with the other
+// filters; a missing or malformed state file is bad input naming it.
+TEST_F(SweepServiceTest, EvalsOfASweepAreThoseOfTheJobsItsStateFileRecords) {
+  Process trimd({kTrimd, "--listen", "127.0.0.1:0", "--store", dir_ + "/store.sqlite",
+                 "--local-workers", "2"});
+  bool ok = false;
+  const std::string addr = trimd.ReadUntil("trimd listening on ", &ok);
+  ASSERT_TRUE(ok) << "trimd did not become ready";
+  trimd.ReadUntil("trimd workers ready", &ok);
+  ASSERT_TRUE(ok) << "local workers did not connect";
+  auto trimctl = [&](std::vector<std::string> args, bool capture_stderr = false) {
+    args.insert(args.begin(), {kTrimctl, "--server", addr});
+    return RunCommand(args, capture_stderr);
+  };
+  // A job of the same case outside the sweep (advance ratio 0.2).
+  RunResult outsider = trimctl({"submit", "--watch", case_path_});
+  ASSERT_EQ(outsider.exit_code, 0) << outsider.output;
+  const std::string outsider_id = Lines(outsider.output).at(0);
+  const std::string state = dir_ + "/state.json";
+  RunResult sweep = trimctl({"sweep", case_path_, "--vary", "flight.advance_ratio=0.25,0.3",
+                             "--state", state, "--quiet"});
+  ASSERT_EQ(sweep.exit_code, 0) << sweep.output;
+  const nlohmann::json st = State();
+  ASSERT_EQ(st["points"].size(), 2u);
+  std::vector<std::string> sweep_jobs;
+  for (const nlohmann::json& p : st["points"]) sweep_jobs.push_back(p["job_id"]);
+  ASSERT_NE(sweep_jobs[0], sweep_jobs[1]);
+
+  // Each job's evaluations, one query per job, are the reference.
+  std::map<std::string, int> per_job;
+  for (const std::string& job : sweep_jobs) {
+    RunResult r = trimctl({"evals", "--job", job, "--format", "csv"});
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    per_job[job] = static_cast<int>(CsvJobs(r.output).size());
+    EXPECT_GE(per_job[job], 4) << job;  // N + 1 evaluations at least
+  }
+  RunResult all = trimctl({"evals", "--format", "csv"});
+  ASSERT_EQ(all.exit_code, 0) << all.output;
+  const std::vector<std::string> all_jobs = CsvJobs(all.output);
+  ASSERT_GT(std::count(all_jobs.begin(), all_jobs.end(), outsider_id), 0) << all.output;
+
+  RunResult of_sweep = trimctl({"evals", "--sweep", state, "--format", "csv"});
+  ASSERT_EQ(of_sweep.exit_code, 0) << of_sweep.output;
+  std::map<std::string, int> got;
+  for (const std::string& job : CsvJobs(of_sweep.output)) ++got[job];
+  EXPECT_EQ(got, per_job) << of_sweep.output;
+  EXPECT_EQ(got.count(outsider_id), 0u);
+  EXPECT_EQ(static_cast<size_t>(per_job[sweep_jobs[0]] + per_job[sweep_jobs[1]]),
+            all_jobs.size() - std::count(all_jobs.begin(), all_jobs.end(), outsider_id));
+
+  // With the other filters: all must hold.
+  RunResult one = trimctl({"evals", "--sweep", state, "--where", "advance_ratio=0.3", "--layer",
+                           "1", "--status", "done", "--format", "csv"});
+  ASSERT_EQ(one.exit_code, 0) << one.output;
+  EXPECT_EQ(CsvJobs(one.output), std::vector<std::string>(per_job[sweep_jobs[1]], sweep_jobs[1]));
+  RunResult job = trimctl({"evals", "--sweep", state, "--job", sweep_jobs[0], "--format", "csv"});
+  ASSERT_EQ(job.exit_code, 0) << job.output;
+  EXPECT_EQ(CsvJobs(job.output).size(), static_cast<size_t>(per_job[sweep_jobs[0]]));
+  RunResult none = trimctl({"evals", "--sweep", state, "--job", outsider_id, "--format", "csv"});
+  ASSERT_EQ(none.exit_code, 0) << none.output;
+  EXPECT_TRUE(CsvJobs(none.output).empty()) << none.output;
+  RunResult limited =
+      trimctl({"evals", "--sweep", state, "--sort", "-CFY", "--limit", "3", "--format", "csv"});
+  ASSERT_EQ(limited.exit_code, 0) << limited.output;
+  EXPECT_EQ(CsvJobs(limited.output).size(), 3u);
+
+  // A state file whose points are all pending: no jobs, so no rows (not
+  // every evaluation of the store).
+  nlohmann::json pending = st;
+  for (nlohmann::json& p : pending["points"]) {
+    p = {{"state", "pending"},
+         {"job_id", ""},
+         {"start", nlohmann::json::object()},
+         {"start_from", ""},
+         {"layer_starts", nlohmann::json::array()}};
+  }
+  WriteState(pending);
+  RunResult empty = trimctl({"evals", "--sweep", state, "--format", "csv"}, true);
+  EXPECT_EQ(empty.exit_code, 0) << empty.output;
+  EXPECT_NE(empty.output.find("no point has been submitted yet"), std::string::npos)
+      << empty.output;
+  EXPECT_EQ(empty.output.find(outsider_id), std::string::npos) << empty.output;
+
+  // Bad state files: exit 2, the file named, nothing asked of trimd.
+  const std::string missing = dir_ + "/no-such-state.json";
+  const std::string garbage = dir_ + "/garbage.json";
+  std::ofstream(garbage) << "this is not JSON\n";
+  const std::string not_sweep = dir_ + "/not-a-sweep.json";
+  std::ofstream(not_sweep) << "{\"points\": 3}\n";
+  for (const std::string& bad : {missing, garbage, not_sweep, dir_}) {
+    RunResult r = RunCommand(
+        {kTrimctl, "--server", "127.0.0.1:1", "evals", "--sweep", bad, "--format", "csv"},
+        /*capture_stderr=*/true);
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.output;
+    EXPECT_NE(r.output.find("--sweep " + bad + ":"), std::string::npos) << r.output;
+  }
+  trimd.Signal(SIGTERM);
+  EXPECT_EQ(trimd.Wait(), 0);
 }
 
 // After every point: points done of the total, failures, elapsed, ETA.

@@ -121,6 +121,54 @@ TEST_F(StoreTest, EvaluationRoundTripWithFiltersAndPaging) {
             absl::StatusCode::kInvalidArgument);
 }
 
+// job_ids (a sweep's jobs): any of them, with the other filters; a
+// control range then goes row by row (narrowed), with the same answer.
+TEST_F(StoreTest, AListOfJobsSelectsTheirEvaluationsOnly) {
+  auto store = EvaluationStore::Open(path_);
+  ASSERT_TRUE(store.ok()) << store.status();
+  for (int i = 0; i < 30; ++i) {
+    v1::Evaluation e =
+        MakeEval(absl::StrCat("e", i), absl::StrCat("job", i % 3), i % 2 ? "actuator" : "analytic");
+    e.mutable_controls(0)->set_value_deg(i);
+    ASSERT_TRUE((*store)->RecordDispatched(e).ok());
+  }
+  auto count = [&](const EvaluationFilter& f) {
+    auto n = (*store)->CountEvaluations(f);
+    EXPECT_TRUE(n.ok()) << n.status();
+    return n.ok() ? *n : -1;
+  };
+  EvaluationFilter f;
+  f.job_ids = {"job0", "job2"};
+  EXPECT_EQ(count(f), 20);
+  f.job_ids = {"job1", "job1", "nosuchjob"};
+  EXPECT_EQ(count(f), 10);
+  f.job_ids = {"nosuchjob"};
+  EXPECT_EQ(count(f), 0);
+  f.job_ids = {"job0", "job2"};
+  f.model = "actuator";
+  EXPECT_EQ(count(f), 10);
+  f.model.clear();
+  f.job_id = "job1";  // both must hold
+  EXPECT_EQ(count(f), 0);
+  f.job_id = "job2";
+  EXPECT_EQ(count(f), 10);
+  f = {};
+  f.job_ids = {"job0", "job1"};
+  f.ranges.push_back(Range("main.theta0", 10, 19));  // e10 .. e19, of jobs 0 and 1
+  EXPECT_EQ(count(f), 7);
+  auto page = (*store)->QueryEvaluations(f, 100, "");
+  ASSERT_TRUE(page.ok()) << page.status();
+  for (const v1::Evaluation& e : page->evaluations) EXPECT_NE(e.job_id(), "job2") << e.id();
+  f = {};
+  f.job_ids.assign(kMaxFilterJobIds + 1, "job0");
+  auto many = (*store)->CountEvaluations(f);
+  EXPECT_EQ(many.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(many.status().message().find("job_ids: at most 10000"), std::string::npos)
+      << many.status();
+  f.job_ids.resize(kMaxFilterJobIds);
+  EXPECT_EQ(count(f), 10);
+}
+
 TEST_F(StoreTest, JobsSurviveReopenWithHistory) {
   {
     auto store = EvaluationStore::Open(path_);
