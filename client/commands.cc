@@ -60,9 +60,6 @@ void PrintJob(const v1::Job& job, const std::string& format) {
   }
 }
 
-// QueryEvaluationsRequest.job_ids: at most this many (trim.proto).
-constexpr size_t kMaxQueryJobIds = 10000;
-
 // Every evaluation `req` selects (at most `limit`; 0: all), page by page.
 // Returns kOk, or the exit code of the RPC error it printed.
 int FetchEvaluations(const GlobalOptions& g, v1::QueryEvaluationsRequest req, int limit,
@@ -245,11 +242,6 @@ int CmdEvals(const GlobalOptions& g, const EvalsQuery& q) {
     absl::StatusOr<std::vector<std::string>> ids = SweepJobIds(q.sweep_state);
     if (!ids.ok()) {
       std::cerr << "trimctl: --sweep " << ids.status().message() << "\n";
-      return kBadInput;
-    }
-    if (ids->size() > kMaxQueryJobIds) {
-      std::cerr << "trimctl: --sweep " << q.sweep_state << ": " << ids->size()
-                << " jobs, more than the " << kMaxQueryJobIds << " one query can select\n";
       return kBadInput;
     }
     no_jobs = ids->empty();

@@ -40,7 +40,8 @@ v1::EvaluationResult Evaluate(const v1::Assignment& a, const aero::Partition& pa
       return fail(absl::InternalError(a.layer().analytic_test().error()));
     }
     // The test model's optional hold, in slices so a cancellation stops it.
-    const auto until = t0 + std::chrono::milliseconds(std::max(0, a.layer().analytic_test().delay_ms()));
+    const auto until =
+        t0 + std::chrono::milliseconds(std::max(0, a.layer().analytic_test().delay_ms()));
     while (std::chrono::steady_clock::now() < until) {
       if (cancelled && cancelled())
         return fail(absl::CancelledError("cancelled by the coordinator"));

@@ -116,10 +116,6 @@ grpc::Status TrimService::QueryEvaluations(grpc::ServerContext* ctx,
   if (absl::Status s = CheckPageSize(req->page_size()); !s.ok()) return ToGrpc(s);
   store::EvaluationFilter f;
   f.job_id = req->job_id();
-  if (req->job_ids_size() > static_cast<int>(store::kMaxFilterJobIds)) {
-    return ToGrpc(absl::InvalidArgumentError(absl::StrCat(
-        "job_ids: at most ", store::kMaxFilterJobIds, " (got ", req->job_ids_size(), ")")));
-  }
   for (int i = 0; i < req->job_ids_size(); ++i) {
     if (req->job_ids(i).empty()) {
       return ToGrpc(absl::InvalidArgumentError(absl::StrCat("job_ids[", i, "]: empty")));

@@ -494,7 +494,8 @@ TEST(ValidateRequest, RejectsBadLayerSettingsNamingTheField) {
          l->set_model("actuator");
          l->mutable_analytic_test()->set_error("boom");
        },
-       "layers[0].analytic_test.error: not a setting of the actuator model (a setting of: analytic)"},
+       "layers[0].analytic_test.error: not a setting of the actuator model (a setting of: "
+       "analytic)"},
   };
   for (const Case& c : cases) {
     v1::TrimRequest req = Coaxial();
