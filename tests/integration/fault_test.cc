@@ -2,13 +2,16 @@
 // real processes: trimd and mpirun trim-worker jobs on loopback, killed with
 // SIGKILL or stopped with SIGTERM (not simulated), and the SQLite store they
 // leave.
+#include <arpa/inet.h>
 #include <fcntl.h>
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
 #include <signal.h>
 #include <sqlite3.h>
 #include <stdlib.h>
 #include <sys/mount.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -21,6 +24,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <random>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -73,8 +77,57 @@ class FaultTest : public ::testing::Test {
     workers_.clear();
     trimd_.reset();
     std::filesystem::remove_all(dir_);
+  }  // An external solver behind a gate the test opens: each run it starts
+  // appends its evaluation id to runs.log, waits for the file `gate`, runs
+  // trim-eval and appends the id to finished.log.
+  void WriteSolver() {
+    const std::string path = dir_ + "/solver.sh";
+    std::ofstream(path) << "#!/bin/sh\n"
+                        << "echo \"$ROTORTRIM_EVALUATION_ID\" >> " << dir_ << "/runs.log\n"
+                        << "while [ ! -e " << dir_ << "/gate ]; do sleep 0.05; done\n"
+                        << TRIM_EVAL_PATH << " || exit $?\n"
+                        << "echo \"$ROTORTRIM_EVALUATION_ID\" >> " << dir_ << "/finished.log\n";
+    std::filesystem::permissions(path, std::filesystem::perms::owner_all);
+  }
+  std::vector<std::string> Lines(const std::string& name) {
+    std::ifstream in(dir_ + "/" + name);
+    std::vector<std::string> out;
+    for (std::string line; std::getline(in, line);) out.push_back(line);
+    return out;
+  }
+  // Polls `done` (a file or the store, written by other processes) until it
+  // holds or 60 s pass.
+  static bool Eventually(const std::function<bool()>& done) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (!done()) {
+      if (std::chrono::steady_clock::now() > until) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return true;
   }
 
+  // A loopback address for a trimd that restarts on it: a port below the
+  // kernel's ephemeral range (32768-60999), free now. A port from that range
+  // (listen on :0) may be taken, while trimd is down, by another process's
+  // connection or listener (parallel tests), and the restart fail to bind.
+  static std::string RestartableAddress() {
+    std::random_device seed;
+    std::mt19937 pick(seed());
+    std::uniform_int_distribution<int> ports(20000, 32767);
+    for (int tries = 0; tries < 1000; ++tries) {
+      const int port = ports(pick);
+      const int fd = socket(AF_INET, SOCK_STREAM, 0);
+      sockaddr_in a{};
+      a.sin_family = AF_INET;
+      a.sin_port = htons(static_cast<uint16_t>(port));
+      a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+      const bool free = bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
+      close(fd);
+      if (free) return "127.0.0.1:" + std::to_string(port);
+    }
+    ADD_FAILURE() << "no free port in 20000-32767";
+    return "127.0.0.1:0";
+  }
   // trimd on store_ with `extra` flags; `log`: its stderr joins the output.
   void StartTrimd(const std::string& listen = "127.0.0.1:0",
                   const std::vector<std::string>& extra = {}, bool log = false) {
@@ -259,7 +312,7 @@ TEST_F(FaultTest, KilledWorkerMidEvaluationIsRetriedAndTheJobConverges) {
 }
 
 TEST_F(FaultTest, KilledTrimdResumesTheJobFromTheStore) {
-  StartTrimd();
+  StartTrimd(RestartableAddress());
   const std::string listen = addr_;
   StartWorker("wA");
   StartWorker("wB");
@@ -319,40 +372,13 @@ TEST_F(FaultTest, KilledTrimdResumesTheJobFromTheStore) {
 // runs, and restarted. Parameter: whether the runs finish while trimd is
 // down (the workers keep the results) or after the restart (the workers
 // still run them when they reconnect). Either way each evaluation runs once.
-class ReattachTest : public FaultTest, public ::testing::WithParamInterface<bool> {
- protected:
-  void WriteSolver() {
-    const std::string path = dir_ + "/solver.sh";
-    std::ofstream(path) << "#!/bin/sh\n"
-                        << "echo \"$ROTORTRIM_EVALUATION_ID\" >> " << dir_ << "/runs.log\n"
-                        << "while [ ! -e " << dir_ << "/gate ]; do sleep 0.05; done\n"
-                        << TRIM_EVAL_PATH << " || exit $?\n"
-                        << "echo \"$ROTORTRIM_EVALUATION_ID\" >> " << dir_ << "/finished.log\n";
-    std::filesystem::permissions(path, std::filesystem::perms::owner_all);
-  }
-  std::vector<std::string> Lines(const std::string& name) {
-    std::ifstream in(dir_ + "/" + name);
-    std::vector<std::string> out;
-    for (std::string line; std::getline(in, line);) out.push_back(line);
-    return out;
-  }
-  // Polls `done` (a file or the store, written by other processes) until it
-  // holds or 60 s pass.
-  static bool Eventually(const std::function<bool()>& done) {
-    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-    while (!done()) {
-      if (std::chrono::steady_clock::now() > until) return false;
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    return true;
-  }
-};
+class ReattachTest : public FaultTest, public ::testing::WithParamInterface<bool> {};
 
 TEST_P(ReattachTest, AKilledTrimdsRunningExternalEvaluationsAreReattachedNotRunAgain) {
   const bool finish_while_down = GetParam();
   WriteSolver();
   const std::vector<std::string> grace{"--reattach-grace", "120"};
-  StartTrimd("127.0.0.1:0", grace);
+  StartTrimd(RestartableAddress(), grace);
   const std::string listen = addr_;
   for (const char* name : {"w1", "w2", "w3", "w4"}) {
     StartWorker(name, 1, {"--external", "gated=" + dir_ + "/solver.sh"});
@@ -907,7 +933,7 @@ TEST_F(FaultTest, OversizedRequestsAreRefusedBeforeAnyWork) {
 // made progress, may be what kills trimd: the next start fails it instead of
 // resuming it a third time. A clean stop or progress resets the count.
 TEST_F(FaultTest, AJobTrimdDiesResumingTwiceInARowFailsInsteadOfResumingAgain) {
-  StartTrimd();
+  StartTrimd(RestartableAddress());
   StartWorker("w");
   WaitWorkers(1);
   v1::TrimRequest req = AnalyticJob(3'600'000);  // the first evaluation never ends
@@ -926,7 +952,9 @@ TEST_F(FaultTest, AJobTrimdDiesResumingTwiceInARowFailsInsteadOfResumingAgain) {
   // job's evaluation: trimd cancels that run once the grace has passed.
   const std::vector<std::string> grace{"--reattach-grace", "1"};
   StartTrimd("127.0.0.1:" + port, grace);
-  EXPECT_EQ(Get(id).status(), v1::JOB_STATUS_RUNNING);
+  // Resumed: queued until a runner thread takes it, then running.
+  const v1::JobStatus resumed = Get(id).status();
+  EXPECT_TRUE(resumed == v1::JOB_STATUS_QUEUED || resumed == v1::JOB_STATUS_RUNNING) << resumed;
   kill_at_first_dispatch();  // while it was resumed, before any progress
   StartTrimd("127.0.0.1:" + port, grace);
   const v1::Job job = Get(id);
@@ -1016,28 +1044,37 @@ TEST_F(FaultTest, CancelStopsALongUnsteadyEvaluationOnAllRanks) {
   for (const auto& r : rows) EXPECT_EQ(r.at("status"), "5") << "not cancelled";
 }
 
-// SIGTERM on a worker's rank 0 (as srun and `scancel --signal=TERM` deliver
+// SIGTERM on a worker's ranks (as srun and `scancel --signal=TERM` deliver
 // it) while it holds an evaluation: the worker finishes that evaluation and
 // delivers its result, is sent nothing more, and exits 0; the job converges
-// on the other worker.
+// on the other worker. The evaluation is a gated external solver's run, so
+// the signal comes while the worker certainly runs it.
 TEST_F(FaultTest, SigtermDrainsAWorkerThatFinishesItsEvaluationAndExitsZero) {
+  WriteSolver();
   StartTrimd();
-  StartWorker("draining");
+  const std::vector<std::string> gated{"--external", "gated=" + dir_ + "/solver.sh"};
+  StartWorker("draining", 1, gated);
   ASSERT_NO_FATAL_FAILURE(WaitWorkers(1));
-  v1::TrimRequest req = AnalyticJob(500);
+  v1::TrimRequest req = AnalyticJob(0);
+  v1::Layer* l = req.mutable_layers(0);
+  l->Clear();
+  l->set_model("external");
+  l->mutable_external()->set_solver("gated");
+  (*l->mutable_external()->mutable_settings())["model"] = "analytic";
   req.set_no_reuse(true);
   const std::string id = Submit(req);
-  std::string held;
+  ASSERT_TRUE(Eventually([&] { return !Lines("runs.log").empty(); }));
+  const std::string held = Lines("runs.log").front();
+  // The ranks (mpirun's children), not the solver the rank runs.
+  SignalTree(workers_.at("draining")->pid(), SIGTERM, /*descendants_only=*/true, /*depth=*/1);
+  StartWorker("second", 1, gated);
+  std::ofstream(dir_ + "/gate").flush();
   int sent_after_signal = 0;
   const v1::Job job = Watch(id, [&](const v1::JobEvent& e) {
-    if (e.kind() != v1::JobEvent::KIND_EVALUATION_DISPATCHED) return true;
-    if (!held.empty()) {
-      if (e.evaluation().worker() == "draining") ++sent_after_signal;
-      return true;
+    if (e.kind() == v1::JobEvent::KIND_EVALUATION_DISPATCHED &&
+        e.evaluation().worker() == "draining" && e.evaluation().id() != held) {
+      ++sent_after_signal;
     }
-    held = e.evaluation().id();
-    SignalTree(workers_.at("draining")->pid(), SIGTERM, /*descendants_only=*/true);
-    StartWorker("second");
     return true;
   });
   ASSERT_FALSE(held.empty());

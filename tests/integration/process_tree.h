@@ -16,8 +16,9 @@ namespace rotortrim::testing {
 
 // Sends `sig` to `pid` and all its descendants (mpirun's ranks may be in
 // process groups of their own); with `descendants_only`, not to `pid` itself
-// (the ranks of an mpirun job, as srun and scancel deliver a signal).
-inline void SignalTree(pid_t pid, int sig, bool descendants_only = false) {
+// (the ranks of an mpirun job, as srun and scancel deliver a signal). A
+// `depth` >= 0 stops that many generations below `pid` (1: its children).
+inline void SignalTree(pid_t pid, int sig, bool descendants_only = false, int depth = -1) {
   std::map<pid_t, std::vector<pid_t>> children;
   for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
     const std::string name = entry.path().filename();
@@ -32,12 +33,13 @@ inline void SignalTree(pid_t pid, int sig, bool descendants_only = false) {
     pid_t ppid;
     if (rest >> state >> ppid) children[ppid].push_back(std::stoi(name));
   }
-  std::vector<pid_t> todo{pid};
+  std::vector<std::pair<pid_t, int>> todo{{pid, 0}};  // pid, generation below `pid`
   while (!todo.empty()) {
-    const pid_t p = todo.back();
+    const auto [p, generation] = todo.back();
     todo.pop_back();
     if (!descendants_only || p != pid) kill(p, sig);
-    for (pid_t c : children[p]) todo.push_back(c);
+    if (depth >= 0 && generation >= depth) continue;
+    for (pid_t c : children[p]) todo.push_back({c, generation + 1});
   }
 }
 
