@@ -117,12 +117,12 @@ JobManager::JobManager(store::EvaluationStore* store, WorkerPool* pool, JobManag
 JobManager::~JobManager() { Shutdown(); }
 
 int JobManager::ActiveJobs() {
-  absl::MutexLock lock(&mu_);
+  core::MutexLock lock(&mu_);
   return static_cast<int>(jobs_.size());
 }
 
 int JobManager::RunningJobs() {
-  absl::MutexLock lock(&mu_);
+  core::MutexLock lock(&mu_);
   return running_;
 }
 
@@ -130,9 +130,9 @@ void JobManager::RunnerLoop() {
   auto runnable = [this]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
     return shutdown_ || !runnable_.empty();
   };
-  absl::MutexLock lock(&mu_);
+  core::MutexLock lock(&mu_);
   while (true) {
-    mu_.Await(absl::Condition(&runnable));
+    mu_.Wait(runnable_cv_, runnable);
     if (shutdown_) return;
     std::shared_ptr<JobState> state = std::move(runnable_.front());
     runnable_.pop_front();
@@ -151,7 +151,7 @@ void JobManager::RunnerLoop() {
 }
 
 std::shared_ptr<JobManager::JobState> JobManager::Find(const std::string& id) {
-  absl::MutexLock lock(&mu_);
+  core::MutexLock lock(&mu_);
   auto it = jobs_.find(id);
   return it == jobs_.end() ? nullptr : it->second;
 }
@@ -222,11 +222,12 @@ absl::Status JobManager::SeedHints(const std::string& job_id, JobState* state) {
 
 void JobManager::Start(std::shared_ptr<JobState> state) {
   {
-    absl::MutexLock lock(&mu_);
+    core::MutexLock lock(&mu_);
     const std::string id = state->job.id();
     jobs_[id] = state;
     runnable_.push_back(std::move(state));
   }
+  runnable_cv_.notify_one();
 }
 
 absl::StatusOr<v1::Job> JobManager::Get(const std::string& id) {
@@ -255,7 +256,7 @@ absl::StatusOr<v1::Job> JobManager::Cancel(const std::string& id) {
   s->cancel = true;
   bool queued = false;
   {
-    absl::MutexLock lock(&mu_);
+    core::MutexLock lock(&mu_);
     if (auto it = std::find(runnable_.begin(), runnable_.end(), s); it != runnable_.end()) {
       runnable_.erase(it);  // never started: it ends here, not after a runner frees
       queued = true;
@@ -263,7 +264,7 @@ absl::StatusOr<v1::Job> JobManager::Cancel(const std::string& id) {
   }
   if (queued) {
     Run(s);
-    absl::MutexLock lock(&mu_);
+    core::MutexLock lock(&mu_);
     jobs_.erase(id);
   } else {
     pool_->CancelJob(id);
@@ -504,17 +505,18 @@ absl::Status JobManager::ResumeUnfinished() {
 
 void JobManager::Shutdown() {
   {
-    absl::MutexLock lock(&mu_);
+    core::MutexLock lock(&mu_);
     shutdown_ = true;
     for (auto& [id, s] : jobs_) s->cancel = true;
     runnable_.clear();  // never started: still queued in the store
   }
+  runnable_cv_.notify_all();
   pool_->Shutdown();
   for (std::thread& t : runners_) {
     if (t.joinable()) t.join();
   }
   {
-    absl::MutexLock lock(&mu_);
+    core::MutexLock lock(&mu_);
     for (auto& [id, s] : jobs_) {
       // A clean stop: the next trimd's resume of this job is no crash retry.
       if (s->resumed) Checked(store_->ClearResumed(id), "job " + id);
@@ -602,7 +604,7 @@ void JobManager::Evaluate(const std::shared_ptr<JobState>& state, std::shared_pt
   if (reuse) {
     std::optional<v1::Evaluation> found;
     {
-      absl::MutexLock lock(&inflight_mu_);
+      core::MutexLock lock(&inflight_mu_);
       if (auto it = recent_.find(e->content_key()); it != recent_.end()) {
         v1::Evaluation src;
         src.set_id(it->second.source_id);
@@ -638,7 +640,7 @@ void JobManager::Evaluate(const std::shared_ptr<JobState>& state, std::shared_pt
   }
   // 3. The same evaluation in flight for another point or job: join it.
   {
-    absl::MutexLock lock(&inflight_mu_);
+    core::MutexLock lock(&inflight_mu_);
     auto it = reuse ? inflight_.find(e->content_key()) : inflight_.end();
     if (it != inflight_.end()) {
       it->second.push_back([this, state, e, done](absl::StatusOr<v1::EvaluationResult> r,
@@ -777,7 +779,7 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
       }
       std::vector<Waiter> waiters;
       if (leads) {
-        absl::MutexLock lock(&inflight_mu_);
+        core::MutexLock lock(&inflight_mu_);
         if (auto it = inflight_.find(e->content_key()); it != inflight_.end()) {
           waiters = std::move(it->second);
           inflight_.erase(it);
@@ -821,7 +823,7 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
     }
     std::vector<Waiter> waiters;
     if (leads) {
-      absl::MutexLock lock(&inflight_mu_);
+      core::MutexLock lock(&inflight_mu_);
       auto it = inflight_.find(e->content_key());
       if (it != inflight_.end()) {
         waiters = std::move(it->second);
@@ -832,7 +834,7 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
     if (leads && r.ok()) {
       // Its row is queued before this: once committed, the store answers.
       store_->AfterCommit([this, key = e->content_key(), id = e->id()] {
-        absl::MutexLock lock(&inflight_mu_);
+        core::MutexLock lock(&inflight_mu_);
         auto it = recent_.find(key);
         if (it != recent_.end() && it->second.source_id == id) recent_.erase(it);
       });

@@ -19,7 +19,7 @@
 
 #include "absl/base/thread_annotations.h"
 #include "absl/status/statusor.h"
-#include "absl/synchronization/mutex.h"
+#include "core/mutex.h"
 #include "rotortrim/v1/trim.pb.h"
 #include "server/rpc/worker_pool.h"
 #include "server/store/evaluation_store.h"
@@ -127,16 +127,15 @@ class JobManager {
   store::EvaluationStore* store_;
   WorkerPool* pool_;
   const JobManagerOptions options_;
-  // Guards the jobs in memory; runner threads wait on it for a queued job
-  // (or shutdown).
-  absl::Mutex mu_;
+  core::Mutex mu_;
+  std::condition_variable runnable_cv_;  // a job queued, or shutdown
   std::map<std::string, std::shared_ptr<JobState>> jobs_ ABSL_GUARDED_BY(mu_);  // queued, running
   std::deque<std::shared_ptr<JobState>> runnable_ ABSL_GUARDED_BY(mu_);         // queued, in order
   int running_ ABSL_GUARDED_BY(mu_) = 0;
   std::vector<std::thread> runners_;
   std::atomic<bool> shutdown_{false};
   // Content keys being computed -> jobs' points waiting for the same result.
-  absl::Mutex inflight_mu_;
+  core::Mutex inflight_mu_;
   std::map<std::string, std::vector<Waiter>> inflight_ ABSL_GUARDED_BY(inflight_mu_);
   // Results computed here whose rows may not be committed yet (cleared once
   // they are), so that reuse never misses an evaluation that just finished.

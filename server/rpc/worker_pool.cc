@@ -51,7 +51,7 @@ int64_t WorkerPool::Register(const v1::WorkerHello& hello, const std::string& pe
   Deferred d;
   int64_t id;
   {
-    absl::MutexLock lock(&mu_);
+    core::MutexLock lock(&mu_);
     id = next_id_++;
     Worker& w = workers_[id];
     w.id = id;
@@ -123,6 +123,7 @@ int64_t WorkerPool::Register(const v1::WorkerHello& hello, const std::string& pe
               {"build", hello.build_id()}});
     MatchLocked(d);
   }
+  cv_.notify_all();
   d.Run();
   return id;
 }
@@ -301,7 +302,7 @@ void WorkerPool::OnUnmatchedResultLocked(Worker& w, const v1::EvaluationResult& 
 void WorkerPool::Unregister(int64_t worker_id) {
   Deferred d;
   {
-    absl::MutexLock lock(&mu_);
+    core::MutexLock lock(&mu_);
     auto it = workers_.find(worker_id);
     if (it == workers_.end()) return;
     LogEvent(LogLevel::kInfo, "worker_left",
@@ -324,14 +325,14 @@ WorkerPool::Worker* WorkerPool::HeardFromLocked(int64_t worker_id) {
 }
 
 void WorkerPool::OnHeartbeat(int64_t worker_id) {
-  absl::MutexLock lock(&mu_);
+  core::MutexLock lock(&mu_);
   HeardFromLocked(worker_id);
 }
 
 void WorkerPool::OnDrain(int64_t worker_id, const v1::Drain& drain) {
   Deferred d;
   {
-    absl::MutexLock lock(&mu_);
+    core::MutexLock lock(&mu_);
     Worker* seen = HeardFromLocked(worker_id);
     if (seen == nullptr) return;
     Worker& w = *seen;
@@ -360,7 +361,7 @@ void WorkerPool::OnDrain(int64_t worker_id, const v1::Drain& drain) {
 void WorkerPool::OnWorkerExited(const std::string& name, const std::string& how) {
   std::vector<std::pair<std::function<void(const AttemptEnd&)>, AttemptEnd>> again;
   {
-    absl::MutexLock lock(&mu_);
+    core::MutexLock lock(&mu_);
     if (exits_.size() >= kMaxRecent) exits_.erase(exits_.begin());
     exits_[name] = {how, Clock::now()};
     for (auto it = losses_.begin(); it != losses_.end();) {
@@ -379,7 +380,7 @@ void WorkerPool::OnWorkerExited(const std::string& name, const std::string& how)
 void WorkerPool::OnResult(int64_t worker_id, const v1::EvaluationResult& result) {
   Deferred d;
   {
-    absl::MutexLock lock(&mu_);
+    core::MutexLock lock(&mu_);
     Worker* seen = HeardFromLocked(worker_id);
     if (seen == nullptr) return;
     Worker& w = *seen;
@@ -418,7 +419,7 @@ void WorkerPool::OnResult(int64_t worker_id, const v1::EvaluationResult& result)
 void WorkerPool::Submit(EvalTask task) {
   Deferred d;
   {
-    absl::MutexLock lock(&mu_);
+    core::MutexLock lock(&mu_);
     if (shutdown_) {
       d.calls.push_back([cb = std::move(task.on_done)] {
         cb(absl::UnavailableError("trimd is shutting down"), v1::WorkerInfo{});
@@ -487,7 +488,7 @@ void WorkerPool::CancelJob(const std::string& job_id) {
   Deferred d;
   std::vector<std::pair<SendFn, v1::CoordinatorMessage>> cancels;
   {
-    absl::MutexLock lock(&mu_);
+    core::MutexLock lock(&mu_);
     cancelled_jobs_.insert(job_id);
     for (auto it = queue_.begin(); it != queue_.end();) {
       if (it->task.job_id == job_id) {
@@ -522,14 +523,14 @@ void WorkerPool::CancelJob(const std::string& job_id) {
 }
 
 void WorkerPool::ForgetJob(const std::string& job_id) {
-  absl::MutexLock lock(&mu_);
+  core::MutexLock lock(&mu_);
   cancelled_jobs_.erase(job_id);
 }
 
 void WorkerPool::Shutdown() {
   Deferred d;
   {
-    absl::MutexLock lock(&mu_);
+    core::MutexLock lock(&mu_);
     if (shutdown_) return;
     shutdown_ = true;
     for (Queued& q : queue_) {
@@ -549,23 +550,24 @@ void WorkerPool::Shutdown() {
       if (w.busy) EndAttemptLocked(w, "cancelled", "trimd is shutting down", d);
     }
   }
+  cv_.notify_all();
   d.Run();
 }
 
 std::vector<v1::WorkerInfo> WorkerPool::Workers() {
-  absl::MutexLock lock(&mu_);
+  core::MutexLock lock(&mu_);
   std::vector<v1::WorkerInfo> out;
   for (auto& [id, w] : workers_) out.push_back(w.info);
   return out;
 }
 
 int WorkerPool::QueuedCount() {
-  absl::MutexLock lock(&mu_);
+  core::MutexLock lock(&mu_);
   return static_cast<int>(queue_.size());
 }
 
 bool WorkerPool::OffersModel(const std::string& model) {
-  absl::MutexLock lock(&mu_);
+  core::MutexLock lock(&mu_);
   for (const auto& [id, w] : workers_) {
     if (w.models.count(model)) return true;
   }
@@ -573,7 +575,7 @@ bool WorkerPool::OffersModel(const std::string& model) {
 }
 
 std::string WorkerPool::RefusedOffer(const std::string& model) {
-  absl::MutexLock lock(&mu_);
+  core::MutexLock lock(&mu_);
   for (const auto& [id, w] : workers_) {
     if (auto it = w.refused.find(model); it != w.refused.end()) return it->second;
   }
@@ -581,12 +583,11 @@ std::string WorkerPool::RefusedOffer(const std::string& model) {
 }
 
 bool WorkerPool::WaitForWorkers(int n, std::chrono::milliseconds timeout) {
-  absl::MutexLock lock(&mu_);
+  core::MutexLock lock(&mu_);
   auto ready = [this, n]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
     return shutdown_ || static_cast<int>(workers_.size()) >= n;
   };
-  mu_.AwaitWithTimeout(absl::Condition(&ready), absl::FromChrono(timeout));
-  return ready() && !shutdown_;
+  return mu_.WaitFor(cv_, timeout, ready) && !shutdown_;
 }
 
 bool WorkerPool::WaitsForAnotherLocked(const Queued& q, int64_t worker_id) const {
@@ -641,7 +642,8 @@ void WorkerPool::MatchLocked(Deferred& d) {
 void WorkerPool::Monitor() {
   mu_.Lock();
   while (!shutdown_) {
-    mu_.AwaitWithTimeout(absl::Condition(&shutdown_), absl::FromChrono(options_.monitor_period));
+    mu_.WaitFor(cv_, options_.monitor_period,
+                [this]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return shutdown_; });
     if (shutdown_) break;
     const auto now = Clock::now();
     Deferred d;

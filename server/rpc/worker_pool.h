@@ -24,6 +24,7 @@
 #pragma once
 
 #include <chrono>
+#include <condition_variable>
 #include <cstdint>
 #include <deque>
 #include <functional>
@@ -36,7 +37,7 @@
 
 #include "absl/base/thread_annotations.h"
 #include "absl/status/statusor.h"
-#include "absl/synchronization/mutex.h"
+#include "core/mutex.h"
 #include "rotortrim/v1/trim.pb.h"
 
 namespace rotortrim::server {
@@ -233,9 +234,8 @@ class WorkerPool {
   void Monitor();
 
   const WorkerPoolOptions options_;
-  // Guards the pool's state; waits (WaitForWorkers, the monitor's period)
-  // are conditions on it, re-evaluated whenever it is released.
-  absl::Mutex mu_;
+  core::Mutex mu_;
+  std::condition_variable cv_;  // workers joined, shutdown
   std::map<int64_t, Worker> workers_ ABSL_GUARDED_BY(mu_);
   std::deque<Queued> queue_ ABSL_GUARDED_BY(mu_);
   std::map<std::string, Awaiting> awaiting_ ABSL_GUARDED_BY(mu_);  // evaluation id ->
