@@ -223,6 +223,8 @@ class Parser {
   void ParseControls(const MapView& top, TrimRequest* request);
   void ParseTargets(const MapView& top, TrimRequest* request);
   void ParseTolerance(const MapView& top, TrimRequest* request);
+  // A {force, moment} map (either may be left out), each > 0, into `tol`.
+  void ParseToleranceMap(const Entry& e, const std::string& path, v1::Tolerance* tol);
   void ParseLayer(const yaml::Node& n, const std::string& path, int index, v1::Layer* layer);
   void ParseExternal(const MapView& m, v1::ExternalSettings* external);
   // Replaces the value at o.key in the document (see CaseOverride).
@@ -855,9 +857,14 @@ void Parser::ParseTolerance(const MapView& top, TrimRequest* request) {
   tol->set_moment(kDefaultMomentTolerance);
   const std::optional<Entry> e = top.Get("tolerance");
   if (!e) return;
-  const MapView m = Map(e->value, "tolerance", {"force", "moment"});
-  if (const std::optional<Entry> f = m.Get("force"))
+  ParseToleranceMap(*e, "tolerance", tol);
+}
+
+void Parser::ParseToleranceMap(const Entry& e, const std::string& path, v1::Tolerance* tol) {
+  const MapView m = Map(e.value, path, {"force", "moment"});
+  if (const std::optional<Entry> f = m.Get("force")) {
     tol->set_force(Positive(*f, m.PathOf("force")));
+  }
   if (const std::optional<Entry> mo = m.Get("moment")) {
     tol->set_moment(Positive(*mo, m.PathOf("moment")));
   }
@@ -940,14 +947,7 @@ void Parser::ParseLayer(const yaml::Node& n, const std::string& path, int index,
   convert::WriteModelDefaults(layer);  // the request holds every model setting
   if (*model == core::Model::kExternal) ParseExternal(m, layer->mutable_external());
   if (const std::optional<Entry> e = m.Get("tolerance")) {
-    const MapView tm = Map(e->value, m.PathOf("tolerance"), {"force", "moment"});
-    v1::Tolerance* t = layer->mutable_tolerance();
-    if (const std::optional<Entry> f = tm.Get("force")) {
-      t->set_force(Positive(*f, tm.PathOf("force")));
-    }
-    if (const std::optional<Entry> mo = tm.Get("moment")) {
-      t->set_moment(Positive(*mo, tm.PathOf("moment")));
-    }
+    ParseToleranceMap(*e, m.PathOf("tolerance"), layer->mutable_tolerance());
   }
 }
 

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <initializer_list>
 #include <map>
 #include <numbers>
 #include <set>
@@ -27,20 +26,6 @@ constexpr double kMaxHingeOffset = 0.3;  // e/R, exclusive (same bound as the ca
 
 absl::Status Bad(const std::string& field, const std::string& what) {
   return absl::InvalidArgumentError(absl::StrCat(field, ": ", what));
-}
-
-// One of a fixed set of named choices; the empty string is the first
-// (default) choice. Otherwise InvalidArgument "unknown WHAT 'v' (known: ...)".
-template <typename E>
-absl::StatusOr<E> Choose(const std::string& value, const std::string& field, const char* what,
-                         std::initializer_list<std::pair<const char*, E>> choices) {
-  if (value.empty()) return choices.begin()->second;
-  std::string known;
-  for (const auto& [name, e] : choices) {
-    if (value == name) return e;
-    absl::StrAppend(&known, known.empty() ? "" : ", ", name);
-  }
-  return Bad(field, absl::StrCat("unknown ", what, " '", value, "' (known: ", known, ")"));
 }
 
 absl::Status CheckFinite(const std::string& field, double v) {
