@@ -223,6 +223,7 @@ int CmdEvals(const GlobalOptions& g, const EvalsQuery& q) {
   req.set_case_name(q.case_name);
   req.set_layer_number(q.layer);
   req.set_worker(q.worker);
+  req.set_worker_credential(q.worker_credential);
   req.set_sort(q.sort);
   int64_t since = 0, until = 0;
   if (int rc = TimeOption("--since", q.since, &since); rc != kOk) return rc;
@@ -303,23 +304,32 @@ int CmdHistory(const GlobalOptions& g, const std::string& evaluation_id,
   return kOk;
 }
 
-int CmdInvalidate(const GlobalOptions& g, const std::string& job_id, const std::string& model,
-                  const std::string& build_id) {
-  if (job_id.empty() && model.empty() && build_id.empty()) {
-    std::cerr << "trimctl: evals invalidate: give --job, --model or --build\n";
+int CmdInvalidate(const GlobalOptions& g, const InvalidateQuery& q) {
+  if (q.job_id.empty() && q.model.empty() && q.build_id.empty() && q.worker.empty() &&
+      q.worker_credential.empty()) {
+    std::cerr << "trimctl: evals invalidate: give --job, --model, --build, --worker or "
+                 "--worker-credential\n";
     return kBadInput;
   }
   auto stub = Connect(g.server);
   grpc::ClientContext ctx;
   SetDeadline(ctx);
   v1::InvalidateEvaluationsRequest req;
-  req.set_job_id(job_id);
-  req.set_model(model);
-  req.set_build_id(build_id);
+  req.set_job_id(q.job_id);
+  req.set_model(q.model);
+  req.set_build_id(q.build_id);
+  req.set_worker(q.worker);
+  req.set_worker_credential(q.worker_credential);
   v1::InvalidateEvaluationsResponse resp;
   grpc::Status s = stub->InvalidateEvaluations(&ctx, req, &resp);
   if (!s.ok()) return RpcError(g.server, s);
   std::cout << resp.invalidated() << " evaluations invalidated\n";
+  if (resp.affected_job_ids_size() > 0) {
+    // Their answers rest on an invalidated result: submit them again.
+    std::cout << resp.affected_job_ids_size() << " jobs used them:";
+    for (const std::string& id : resp.affected_job_ids()) std::cout << " " << id;
+    std::cout << "\n";
+  }
   return kOk;
 }
 

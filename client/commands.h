@@ -14,8 +14,13 @@ struct GlobalOptions {
 };
 
 int CmdSubmit(const GlobalOptions& g, const std::string& case_path, bool watch, bool no_reuse);
-int CmdInvalidate(const GlobalOptions& g, const std::string& job_id, const std::string& model,
-                  const std::string& build_id);
+// `trimctl evals invalidate`: every given filter must hold; at least one.
+struct InvalidateQuery {
+  std::string job_id, model, build_id;
+  std::string worker;             // the name a worker gave itself
+  std::string worker_credential;  // the credential it connected with
+};
+int CmdInvalidate(const GlobalOptions& g, const InvalidateQuery& q);
 int CmdWatch(const GlobalOptions& g, const std::string& job_id, const std::string& format);
 int CmdShow(const GlobalOptions& g, const std::string& job_id, const std::string& format);
 // `trimctl jobs`: every job matching the filters (empty: any).
@@ -29,6 +34,7 @@ int CmdJobs(const GlobalOptions& g, const JobsQuery& q);
 // `trimctl evals`: the evaluations matching every filter (empty / 0: any).
 struct EvalsQuery {
   std::string job_id, status, model, case_name, worker;
+  std::string worker_credential;   // computed by a worker of this credential
   int layer = 0;                   // 1-based
   std::string since, until;        // ISO 8601: finished at or after / before
   std::vector<std::string> where;  // ranges (client/query_filters.h)

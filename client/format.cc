@@ -133,6 +133,7 @@ nlohmann::ordered_json JobToJson(const v1::Job& job) {
   j["status"] = convert::JobStatusName(job.status());
   j["message"] = job.message();
   j["case"] = job.request().case_().name();
+  if (!job.owner().empty()) j["owner"] = job.owner();
   nlohmann::ordered_json controls = nlohmann::ordered_json::object();
   nlohmann::ordered_json frozen = nlohmann::ordered_json::array();
   for (const auto& c : job.controls()) {
@@ -289,6 +290,7 @@ nlohmann::ordered_json EvaluationToJson(const v1::Evaluation& e) {
           {"rotors", rotors},
           {"unsteady", unsteady},
           {"worker", e.worker()},
+          {"worker_credential", e.worker_credential()},
           {"build_id", e.build_id()},
           {"message", e.message()},
           {"dispatched", JsonTime(e.dispatched_unix_us())},
@@ -336,7 +338,8 @@ std::string EvaluationsToCsv(const std::vector<v1::Evaluation>& evals) {
       "CFX", "CFY", "CFZ",          "CMX",       "CMY",        "CMZ",       "CT",
       "CQ",  "CP",  "inflow_ratio", "beta0_deg", "beta1c_deg", "beta1s_deg"};
   std::string out =
-      "id,job,layer,iteration,point,model,status,worker,build_id,dispatched,finished,"
+      "id,job,layer,iteration,point,model,status,worker,worker_credential,build_id,dispatched,"
+      "finished,"
       "compute_seconds,attempts,cache_hit,source_evaluation,CFX,CFY,CFZ,CMX,CMY,CMZ";
   for (const std::string& c : controls) absl::StrAppend(&out, ",", CsvField(c + "_deg"));
   for (const std::string& r : rotors) {
@@ -345,12 +348,13 @@ std::string EvaluationsToCsv(const std::vector<v1::Evaluation>& evals) {
   out += ",message\n";
   for (const auto& e : evals) {
     const bool done = e.status() == v1::EVALUATION_STATUS_DONE;
-    out += absl::StrCat(
-        CsvField(e.id()), ",", CsvField(e.job_id()), ",", e.layer() + 1, ",", e.iteration(), ",",
-        e.point(), ",", CsvField(e.model()), ",", convert::EvaluationStatusName(e.status()), ",",
-        CsvField(e.worker()), ",", CsvField(e.build_id()), ",", IsoTime(e.dispatched_unix_us()),
-        ",", IsoTime(e.finished_unix_us()), ",", absl::StrFormat("%.6f", e.compute_seconds()), ",",
-        e.attempts(), ",", e.cache_hit() ? 1 : 0, ",", CsvField(e.source_evaluation_id()));
+    out += absl::StrCat(CsvField(e.id()), ",", CsvField(e.job_id()), ",", e.layer() + 1, ",",
+                        e.iteration(), ",", e.point(), ",", CsvField(e.model()), ",",
+                        convert::EvaluationStatusName(e.status()), ",", CsvField(e.worker()), ",",
+                        CsvField(e.worker_credential()), ",", CsvField(e.build_id()), ",",
+                        IsoTime(e.dispatched_unix_us()), ",", IsoTime(e.finished_unix_us()), ",",
+                        absl::StrFormat("%.6f", e.compute_seconds()), ",", e.attempts(), ",",
+                        e.cache_hit() ? 1 : 0, ",", CsvField(e.source_evaluation_id()));
     for (double v : convert::LoadsFromProto(e.loads())) {
       out += done ? absl::StrFormat(",%.12e", v) : ",";
     }
@@ -419,10 +423,11 @@ std::string JobsToTable(const std::vector<v1::Job>& jobs) {
     rows.push_back({j.id(), j.case_name().empty() ? "-" : j.case_name(),
                     convert::JobStatusName(j.status()), absl::StrCat(j.layers_size()),
                     absl::StrCat(j.evaluations()), wall ? absl::StrFormat("%.1f", *wall) : "-",
-                    Time(j.created_unix_us()), j.message()});
+                    Time(j.created_unix_us()), j.owner().empty() ? "-" : j.owner(), j.message()});
   }
-  return Table({"id", "case", "status", "layers", "evaluations", "wall_s", "created", "message"},
-               rows);
+  return Table(
+      {"id", "case", "status", "layers", "evaluations", "wall_s", "created", "owner", "message"},
+      rows);
 }
 
 nlohmann::ordered_json JobsToJson(const std::vector<v1::Job>& jobs) {
@@ -432,6 +437,7 @@ nlohmann::ordered_json JobsToJson(const std::vector<v1::Job>& jobs) {
     arr.push_back(
         {{"id", j.id()},
          {"case", j.case_name()},
+         {"owner", j.owner()},
          {"status", convert::JobStatusName(j.status())},
          {"message", j.message()},
          {"layers", j.layers_size()},
@@ -462,6 +468,7 @@ nlohmann::ordered_json WorkersToJson(const std::vector<v1::WorkerInfo>& workers)
          {"evaluations_done", w.evaluations_done()},
          {"build_id", w.build_id()},
          {"peer", w.peer()},
+         {"credential", w.credential()},
          {"refused_models",
           std::vector<std::string>(w.refused_models().begin(), w.refused_models().end())}});
   }
@@ -477,9 +484,11 @@ std::string WorkersToTable(const std::vector<v1::WorkerInfo>& workers) {
     // Stopping: it finishes what it holds and takes nothing new.
     if (w.draining()) state = w.busy() ? absl::StrCat("draining, ", state) : "draining";
     rows.push_back({w.name(), absl::StrCat(w.ranks()), absl::StrJoin(w.models(), ","), state,
-                    absl::StrCat(w.evaluations_done()), w.build_id(), w.peer()});
+                    absl::StrCat(w.evaluations_done()), w.build_id(), w.peer(),
+                    w.credential().empty() ? "-" : w.credential()});
   }
-  std::string out = Table({"name", "ranks", "models", "state", "done", "build", "peer"}, rows);
+  std::string out =
+      Table({"name", "ranks", "models", "state", "done", "build", "peer", "credential"}, rows);
   for (const auto& w : workers) {
     for (const auto& refused : w.refused_models()) {
       absl::StrAppend(&out, "not sent to ", w.name(), ": ", refused, "\n");

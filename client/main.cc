@@ -87,7 +87,10 @@ int Main(int argc, char** argv) {
       "--case", eq.case_name,
       "only evaluations of jobs of this case (its name; the points of a sweep of it too)");
   evals->add_option("--layer", eq.layer, "only this layer (numbered from 1)");
-  evals->add_option("--worker", eq.worker, "only those this worker computed");
+  evals->add_option("--worker", eq.worker, "only those the worker of this name computed");
+  evals->add_option("--worker-credential", eq.worker_credential,
+                    "only those a worker of this credential computed (trimctl workers: "
+                    "credential)");
   evals->add_option("--since", eq.since, "only those finished at or after (ISO 8601)");
   evals->add_option("--until", eq.until, "only those finished before (ISO 8601)");
   evals->add_option("--where", eq.where,
@@ -103,11 +106,19 @@ int Main(int argc, char** argv) {
                     "-FIELD: descending");
   evals->add_option("--limit", limit, "at most N rows (0: all)");
   evals->add_option("--format", format, "table | csv | json")->capture_default_str();
-  std::string build_id;
-  auto* invalidate = evals->add_subcommand("invalidate", "mark stored evaluations as not reusable");
-  invalidate->add_option("--job", job_id, "evaluations of this job");
-  invalidate->add_option("--model", model, "evaluations of this model");
-  invalidate->add_option("--build", build_id, "evaluations computed by this worker build");
+  rotortrim::client::InvalidateQuery iq;
+  auto* invalidate = evals->add_subcommand(
+      "invalidate",
+      "mark stored evaluations as not reusable (admin); every given filter must hold");
+  invalidate->add_option("--job", iq.job_id, "evaluations of this job");
+  invalidate->add_option("--model", iq.model, "evaluations of this model");
+  invalidate->add_option("--build", iq.build_id, "evaluations computed by this worker build");
+  invalidate->add_option("--worker", iq.worker,
+                         "evaluations computed by the worker of this name (a name a worker "
+                         "gives itself)");
+  invalidate->add_option("--worker-credential", iq.worker_credential,
+                         "evaluations computed by workers of this credential: undoes a bad "
+                         "worker (trimctl workers: credential)");
 
   std::string evaluation_id, history_format = "csv";
   auto* history = app.add_subcommand(
@@ -280,7 +291,7 @@ int Main(int argc, char** argv) {
   }
   SetChannelSecurity(security->token, security->credentials);
   if (*submit) return CmdSubmit(g, case_path, watch, no_reuse);
-  if (*invalidate) return CmdInvalidate(g, job_id, model, build_id);
+  if (*invalidate) return CmdInvalidate(g, iq);
   if (*watch_cmd) return CmdWatch(g, job_id, watch_format);
   if (*show) return CmdShow(g, job_id, format);
   if (*jobs) {

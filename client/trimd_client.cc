@@ -105,6 +105,7 @@ int RpcError(const std::string& server, const grpc::Status& s) {
       std::cerr << "\n";
       return kUnreachable;
     case grpc::StatusCode::UNAUTHENTICATED:
+    case grpc::StatusCode::PERMISSION_DENIED:  // this credential may not do it
       std::cerr << "trimctl: " << server << ": " << s.error_message() << "\n";
       return kBadInput;
     case grpc::StatusCode::INVALID_ARGUMENT:

@@ -16,10 +16,14 @@ absl::StatusOr<ChannelSecurity> LoadChannelSecurity(const ChannelSecurityFlags& 
     }
     out.token = *token;
   }
-  if (!flags.tls_ca.empty()) {
-    absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> c = ClientCredentials(flags.tls_ca);
+  if (!flags.tls_ca.empty() || !flags.tls_client_cert.empty() || !flags.tls_client_key.empty()) {
+    absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> c =
+        ClientCredentials(flags.tls_ca, flags.tls_client_cert, flags.tls_client_key);
     if (!c.ok()) {
-      return absl::Status(c.status().code(), absl::StrCat("--tls-ca: ", c.status().message()));
+      const bool about_ca = c.status().message().find("TLS CA file") != std::string::npos;
+      return absl::Status(c.status().code(), about_ca
+                                                 ? absl::StrCat("--tls-ca: ", c.status().message())
+                                                 : std::string(c.status().message()));
     }
     out.credentials = *c;
   }

@@ -16,13 +16,22 @@
 namespace rotortrim {
 
 // TLS channel credentials trusting the PEM certificates in `ca_file`, or
-// plain-text ones when `ca_file` is empty.
+// plain-text ones when `ca_file` is empty. With `cert_file` and `key_file`
+// (both or neither; the key readable by its owner only) the channel
+// presents that client certificate, which a trimd started with
+// --tls-client-ca takes as a credential (docs/deployment.md, "Client
+// certificates").
 absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> ClientCredentials(
-    const std::string& ca_file);
+    const std::string& ca_file, const std::string& cert_file = "",
+    const std::string& key_file = "");
 
 // TLS server credentials from PEM files (the key readable by its owner
-// only), or plain-text ones when both are empty. Errors name the file.
+// only), or plain-text ones when both are empty. With `client_ca_file`,
+// clients are asked for a certificate, and one they present must be signed
+// by those CA certificates (a client without one may still give a token).
+// Errors name the file.
 absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> ServerCredentials(
-    const std::string& cert_file, const std::string& key_file);
+    const std::string& cert_file, const std::string& key_file,
+    const std::string& client_ca_file = "");
 
 }  // namespace rotortrim

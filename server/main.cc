@@ -29,6 +29,7 @@
 #include "server/log/event_log.h"
 #include "server/metrics/metrics.h"
 #include "server/metrics/metrics_http.h"
+#include "server/rpc/credential_files.h"
 #include "server/rpc/job_manager.h"
 #include "server/rpc/trim_service.h"
 #include "server/rpc/worker_pool.h"
@@ -64,17 +65,31 @@ int main(int argc, char** argv) {
   app.add_option("--tls-cert", tls_cert,
                  "serve TLS with this PEM certificate (with --tls-key; docs/deployment.md)");
   app.add_option("--tls-key", tls_key, "PEM private key of --tls-cert (mode 600)");
-  std::string token_file;
-  app.add_option("--token-file", token_file,
+  std::string tls_client_ca;
+  app.add_option("--tls-client-ca", tls_client_ca,
+                 "take TLS client certificates signed by these PEM CA certificates as "
+                 "credentials: the subject's CN names it, OU=client|worker|admin its role "
+                 "(docs/deployment.md, \"Client certificates\")");
+  rotortrim::server::CredentialFiles token_files;
+  app.add_option("--token-file", token_files.shared,
                  "require the access token in FILE (mode 600) of every client and worker: one "
                  "shared token for every role (docs/deployment.md, \"Roles\")");
-  std::string client_token_file, worker_token_file, admin_token_file;
-  app.add_option("--client-token-file", client_token_file,
-                 "a token that may submit, watch, cancel and query jobs and list workers");
-  app.add_option("--worker-token-file", worker_token_file,
-                 "a token that may only connect a worker (WorkerSession)");
-  app.add_option("--admin-token-file", admin_token_file,
-                 "a token that may do what a client does and invalidate stored evaluations");
+  for (auto [flag, files, doc] :
+       {std::tuple{"--client-token-file", &token_files.client,
+                   "a client's token: it may submit and act on its own jobs, query their "
+                   "evaluations and list workers"},
+        {"--worker-token-file", &token_files.worker,
+         "a worker's token: it may only connect a worker (WorkerSession)"},
+        {"--admin-token-file", &token_files.admin,
+         "an admin's token: it may act on every job and invalidate stored evaluations"}}) {
+    app.add_option(flag, *files,
+                   std::string(doc) +
+                       ". FILE, or a directory of NAME.token files; repeatable; the credential "
+                       "is named after the file (alice.token: alice)")
+        ->expected(1)
+        ->allow_extra_args(false)
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  }
   std::string log_level = "info", log_format = "text";
   app.add_option("--log-level", log_level,
                  "least level written to the log (stderr): debug, info, warn, error")
@@ -152,56 +167,55 @@ int main(int argc, char** argv) {
   signal(SIGPIPE, SIG_IGN);
 
   // The credentials: each token file names a role (docs/deployment.md, "Roles").
-  std::vector<rotortrim::server::Credential> credentials_by_role;
-  using rotortrim::server::kAdminRole;
-  using rotortrim::server::kClientRole;
-  using rotortrim::server::kWorkerRole;
-  for (const auto& [flag, file, name, roles] :
-       {std::tuple{"--token-file", &token_file, "shared", kClientRole | kWorkerRole | kAdminRole},
-        {"--client-token-file", &client_token_file, "client", unsigned{kClientRole}},
-        {"--worker-token-file", &worker_token_file, "worker", unsigned{kWorkerRole}},
-        {"--admin-token-file", &admin_token_file, "admin", kClientRole | kAdminRole}}) {
-    if (file->empty()) continue;
-    absl::StatusOr<std::string> t = rotortrim::ReadTokenFile(*file);
-    if (!t.ok()) {
-      std::cerr << "trimd: " << flag << ": " << t.status().message() << "\n";
-      return 2;
-    }
-    for (const auto& other : credentials_by_role) {
-      if (rotortrim::TokensEqual(other.token, *t)) {
-        std::cerr << "trimd: " << flag << ": " << *file << " holds the same token as the "
-                  << other.name << " token file: each role needs a token of its own\n";
-        return 2;
-      }
-    }
-    credentials_by_role.push_back({name, *t, roles});
+  absl::StatusOr<std::vector<rotortrim::server::Credential>> loaded =
+      rotortrim::server::LoadCredentials(token_files);
+  if (!loaded.ok()) {
+    std::cerr << "trimd: " << loaded.status().message() << "\n";
+    return 2;
   }
-  // The token trimd's own local workers connect with.
-  const std::string local_worker_token_file =
-      !worker_token_file.empty() ? worker_token_file : token_file;
-  if (local_workers > 0 && !credentials_by_role.empty() && local_worker_token_file.empty()) {
-    std::cerr << "trimd: --local-workers: with role token files, give --worker-token-file (or "
-                 "--token-file) for the local workers to connect with\n";
+  const std::vector<rotortrim::server::Credential>& credentials_by_role = *loaded;
+  const bool client_certificates = !tls_client_ca.empty();
+  // The token trimd's own local workers connect with: the first worker
+  // credential's, or the shared one.
+  std::string local_worker_token_file = token_files.shared;
+  for (const auto& c : credentials_by_role) {
+    if (c.roles == rotortrim::server::kWorkerRole) {
+      local_worker_token_file = c.file;
+      break;
+    }
+  }
+  if (local_workers > 0 && (!credentials_by_role.empty() || client_certificates) &&
+      local_worker_token_file.empty()) {
+    std::cerr << "trimd: --local-workers: with role token files or client certificates, give "
+                 "--worker-token-file (or --token-file) for the local workers to connect with\n";
     return 2;
   }
   std::string token_summary;
   for (const auto& c : credentials_by_role) {
-    absl::StrAppend(&token_summary, token_summary.empty() ? "" : ", ", c.name);
+    using rotortrim::server::kAdminRole;
+    const std::string role = c.roles == rotortrim::server::kEveryRole ? "every role"
+                             : (c.roles & kAdminRole)                 ? "admin"
+                                                      : rotortrim::server::RoleNames(c.roles);
+    absl::StrAppend(&token_summary, token_summary.empty() ? "" : ", ", c.name, " (", role, ")");
   }
+  if (client_certificates) {
+    absl::StrAppend(&token_summary, token_summary.empty() ? "" : ", ", "client certificates of ",
+                    tls_client_ca);
+  }
+  const bool access_checked = !credentials_by_role.empty() || client_certificates;
   // Off loopback, trimd needs TLS and tokens, or --insecure.
   const std::string host = listen.substr(0, listen.rfind(':'));
   const bool loopback = host == "localhost" || host.rfind("127.", 0) == 0 || host == "[::1]";
   std::string exposed;  // what is open to the network, for the warnings
-  if (!loopback && (tls_cert.empty() || credentials_by_role.empty())) {
-    exposed =
-        absl::StrCat("listening on ", listen, " without ",
-                     tls_cert.empty() && credentials_by_role.empty() ? "TLS or an access token"
-                     : tls_cert.empty() ? "TLS (tokens travel in plain text)"
-                                        : "an access token",
-                     ": anyone who can reach this port can ",
-                     credentials_by_role.empty() ? "submit and cancel jobs and connect workers"
-                                                 : "read the tokens on the wire",
-                     " (docs/deployment.md, \"Access token\", \"TLS\")");
+  if (!loopback && (tls_cert.empty() || !access_checked)) {
+    exposed = absl::StrCat("listening on ", listen, " without ",
+                           tls_cert.empty() && !access_checked ? "TLS or an access token"
+                           : tls_cert.empty()                  ? "TLS (tokens travel in plain text)"
+                                                               : "an access token",
+                           ": anyone who can reach this port can ",
+                           !access_checked ? "submit and cancel jobs and connect workers"
+                                           : "read the tokens on the wire",
+                           " (docs/deployment.md, \"Access token\", \"TLS\")");
     if (!insecure) {
       std::cerr << "trimd: refusing to start: " << exposed
                 << "; give --tls-cert/--tls-key and token files, listen on localhost, or "
@@ -210,7 +224,7 @@ int main(int argc, char** argv) {
     }
   }
   absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials =
-      rotortrim::ServerCredentials(tls_cert, tls_key);
+      rotortrim::ServerCredentials(tls_cert, tls_key, tls_client_ca);
   if (!credentials.ok()) {
     std::cerr << "trimd: " << credentials.status().message() << "\n";
     return 2;
@@ -232,8 +246,9 @@ int main(int argc, char** argv) {
   }
   rotortrim::server::WorkerPool pool(pool_options);
   rotortrim::server::JobManager jobs(store->get(), &pool, job_options);
-  rotortrim::server::TrimService service(&jobs, &pool, store->get(),
-                                         rotortrim::server::AccessCheck(credentials_by_role));
+  rotortrim::server::TrimService service(
+      &jobs, &pool, store->get(),
+      rotortrim::server::AccessCheck(credentials_by_role, client_certificates));
 
   grpc::EnableDefaultHealthCheckService(true);
   if (reflection) grpc::reflection::InitProtoReflectionServerBuilderPlugin();

@@ -156,7 +156,8 @@ std::shared_ptr<JobManager::JobState> JobManager::Find(const std::string& id) {
   return it == jobs_.end() ? nullptr : it->second;
 }
 
-absl::StatusOr<std::string> JobManager::Submit(const v1::TrimRequest& request) {
+absl::StatusOr<std::string> JobManager::Submit(const v1::TrimRequest& request,
+                                               const std::string& owner) {
   if (shutdown_) return absl::UnavailableError("trimd is shutting down");
   absl::StatusOr<convert::ValidatedRequest> valid = convert::ValidateRequest(request);
   if (!valid.ok()) return valid.status();
@@ -177,6 +178,7 @@ absl::StatusOr<std::string> JobManager::Submit(const v1::TrimRequest& request) {
   } while (Find(job.id()) != nullptr || store_->GetJob(job.id()).ok());
   job.set_status(v1::JOB_STATUS_QUEUED);
   job.set_message("queued");
+  job.set_owner(owner);
   // Settings left at their defaults are written out, so equal settings hash
   // to equal content keys however the client spelled them.
   *job.mutable_request() = convert::WithModelDefaults(request);
@@ -190,6 +192,7 @@ absl::StatusOr<std::string> JobManager::Submit(const v1::TrimRequest& request) {
   LogEvent(LogLevel::kInfo, "job_submitted",
            {{"job", id},
             {"case", request.case_().name()},
+            {"owner", owner},
             {"controls", request.controls_size()},
             {"layers", request.layers_size()}});
   Start(std::move(state));
@@ -595,6 +598,7 @@ void JobManager::Evaluate(const std::shared_ptr<JobState>& state, std::shared_pt
       // Dispatched by the trimd that died: its worker may still run it.
       e->set_status(v1::EVALUATION_STATUS_RUNNING);
       e->set_worker(r.worker());
+      e->set_worker_credential(r.worker_credential());
       e->set_build_id(r.build_id());
       e->set_dispatched_unix_us(r.dispatched_unix_us());
     }
@@ -613,6 +617,9 @@ void JobManager::Evaluate(const std::shared_ptr<JobState>& state, std::shared_pt
         if (it->second.result.has_unsteady())
           *src.mutable_unsteady() = it->second.result.unsteady();
         src.set_compute_seconds(it->second.result.compute_seconds());
+        src.set_worker(it->second.worker);
+        src.set_worker_credential(it->second.worker_credential);
+        src.set_build_id(it->second.build_id);
         found = std::move(src);
       }
     }
@@ -628,6 +635,7 @@ void JobManager::Evaluate(const std::shared_ptr<JobState>& state, std::shared_pt
       *e->mutable_rotor_loads() = src.rotor_loads();
       if (src.has_unsteady()) *e->mutable_unsteady() = src.unsteady();
       e->set_worker(src.worker());
+      e->set_worker_credential(src.worker_credential());
       e->set_build_id(src.build_id());
       e->set_dispatched_unix_us(NowUs());
       e->set_finished_unix_us(e->dispatched_unix_us());
@@ -696,7 +704,8 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
     }
   }
   if (reattach) {
-    task.reattach = EvalTask::Reattach{e->attempts(), e->worker(), e->dispatched_unix_us()};
+    task.reattach = EvalTask::Reattach{e->attempts(), e->worker(), e->dispatched_unix_us(),
+                                       e->worker_credential()};
   }
   // Validated: at most core::kDeadline.hi, so the milliseconds fit.
   task.deadline = std::chrono::milliseconds(
@@ -741,6 +750,7 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
   auto running = [this, state, e](const v1::WorkerInfo& w, int attempt, bool reattached) {
     e->set_status(v1::EVALUATION_STATUS_RUNNING);
     e->set_worker(w.name());
+    e->set_worker_credential(w.credential());
     e->set_build_id(w.build_id());
     e->set_attempts(attempt);
     if (!reattached) e->set_dispatched_unix_us(NowUs());
@@ -764,9 +774,10 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
   task.on_attempt = [this, e](const AttemptEnd& end) {
     // Stopping trimd ends nothing: the next trimd reattaches the dispatch.
     if (shutdown_ && end.outcome == "cancelled") return;
-    Checked(store_->RecordAttempt({e->id(), end.attempt, end.worker.name(), end.dispatched_us,
-                                   end.finished_us, end.outcome, end.message}),
-            "evaluation " + e->id());
+    Checked(
+        store_->RecordAttempt({e->id(), end.attempt, end.worker.name(), end.dispatched_us,
+                               end.finished_us, end.outcome, end.message, end.worker.credential()}),
+        "evaluation " + e->id());
   };
   task.on_done = [this, state, e, done, leads](absl::StatusOr<v1::EvaluationResult> r,
                                                const v1::WorkerInfo& w) {
@@ -790,7 +801,10 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
       return;
     }
     e->set_finished_unix_us(NowUs());
-    if (!w.name().empty()) e->set_worker(w.name());
+    if (!w.name().empty()) {
+      e->set_worker(w.name());
+      e->set_worker_credential(w.credential());
+    }
     absl::StatusOr<v1::EvaluationResult> outcome = r;
     if (!r.ok()) {
       e->set_status(r.status().code() == absl::StatusCode::kCancelled
@@ -829,7 +843,10 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
         waiters = std::move(it->second);
         inflight_.erase(it);
       }
-      if (r.ok()) recent_[e->content_key()] = Recent{*r, e->id()};
+      if (r.ok()) {
+        recent_[e->content_key()] =
+            Recent{*r, e->id(), e->worker(), e->worker_credential(), e->build_id()};
+      }
     }
     if (leads && r.ok()) {
       // Its row is queued before this: once committed, the store answers.

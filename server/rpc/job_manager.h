@@ -41,8 +41,9 @@ class JobManager {
   int ActiveJobs();
   int RunningJobs();
 
-  // Validates (InvalidArgument naming the field), stores and starts the job.
-  absl::StatusOr<std::string> Submit(const v1::TrimRequest& request);
+  // Validates (InvalidArgument naming the field), stores and starts the job,
+  // submitted by the client credential `owner` ("" without access control).
+  absl::StatusOr<std::string> Submit(const v1::TrimRequest& request, const std::string& owner = "");
   absl::StatusOr<v1::Job> Get(const std::string& id);
   absl::StatusOr<v1::Job> Cancel(const std::string& id);
   // Streams the job's events to `emit`: a snapshot, then every event since
@@ -142,6 +143,7 @@ class JobManager {
   struct Recent {
     v1::EvaluationResult result;
     std::string source_id;
+    std::string worker, worker_credential, build_id;  // who computed it
   };
   std::map<std::string, Recent> recent_ ABSL_GUARDED_BY(inflight_mu_);
 };

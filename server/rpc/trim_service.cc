@@ -4,6 +4,7 @@
 #include <mutex>
 
 #include "absl/strings/str_cat.h"
+#include "server/log/event_log.h"
 #include "server/rpc/status_convert.h"
 #include "server/rpc/worker_session.h"
 
@@ -24,6 +25,15 @@ absl::Status CheckPageSize(int page_size) {
   return absl::OkStatus();
 }
 
+// OK if `who` may act on `job`: an admin on any, a client on those it
+// submitted.
+grpc::Status CheckOwner(const Principal& who, const v1::Job& job) {
+  if (who.ActsOnEveryJob() || job.owner() == who.name) return grpc::Status::OK;
+  return grpc::Status(grpc::StatusCode::PERMISSION_DENIED,
+                      absl::StrCat("trimd: job ", job.id(), " was submitted by another client; ",
+                                   who.Describe(), " may act only on its own jobs"));
+}
+
 // A worker stream refused at its start (the access check failed).
 class RefusedSession final
     : public grpc::ServerBidiReactor<v1::WorkerMessage, v1::CoordinatorMessage> {
@@ -36,8 +46,17 @@ class RefusedSession final
 
 grpc::Status TrimService::SubmitTrim(grpc::ServerContext* ctx, const v1::TrimRequest* req,
                                      v1::SubmitTrimResponse* resp) {
-  if (grpc::Status a = access_.Check(*ctx, Rpc::kSubmitTrim); !a.ok()) return a;
-  absl::StatusOr<std::string> id = jobs_->Submit(*req);
+  Principal who;
+  if (grpc::Status a = access_.Check(*ctx, Rpc::kSubmitTrim, &who); !a.ok()) return a;
+  if (!req->hint_job_id().empty()) {
+    // Hints come from that job's evaluations: a client's own jobs only.
+    if (absl::StatusOr<v1::Job> hint = jobs_->Get(req->hint_job_id()); hint.ok()) {
+      if (grpc::Status o = CheckOwner(who, *hint); !o.ok()) {
+        return grpc::Status(o.error_code(), absl::StrCat("hint_job_id: ", o.error_message()));
+      }
+    }
+  }
+  absl::StatusOr<std::string> id = jobs_->Submit(*req, who.name);
   if (!id.ok()) return ToGrpc(id.status());
   resp->set_job_id(*id);
   return grpc::Status::OK;
@@ -45,18 +64,26 @@ grpc::Status TrimService::SubmitTrim(grpc::ServerContext* ctx, const v1::TrimReq
 
 grpc::Status TrimService::GetTrim(grpc::ServerContext* ctx, const v1::GetTrimRequest* req,
                                   v1::Job* resp) {
-  if (grpc::Status a = access_.Check(*ctx, Rpc::kGetTrim); !a.ok()) return a;
+  Principal who;
+  if (grpc::Status a = access_.Check(*ctx, Rpc::kGetTrim, &who); !a.ok()) return a;
   if (req->job_id().empty()) return ToGrpc(absl::InvalidArgumentError("job_id: empty"));
   absl::StatusOr<v1::Job> job = jobs_->Get(req->job_id());
   if (!job.ok()) return ToGrpc(job.status());
+  if (grpc::Status o = CheckOwner(who, *job); !o.ok()) return o;
   *resp = std::move(*job);
   return grpc::Status::OK;
 }
 
 grpc::Status TrimService::WatchTrim(grpc::ServerContext* ctx, const v1::WatchTrimRequest* req,
                                     grpc::ServerWriter<v1::JobEvent>* writer) {
-  if (grpc::Status a = access_.Check(*ctx, Rpc::kWatchTrim); !a.ok()) return a;
+  Principal who;
+  if (grpc::Status a = access_.Check(*ctx, Rpc::kWatchTrim, &who); !a.ok()) return a;
   if (req->job_id().empty()) return ToGrpc(absl::InvalidArgumentError("job_id: empty"));
+  if (!who.ActsOnEveryJob()) {
+    absl::StatusOr<v1::Job> job = jobs_->Get(req->job_id());
+    if (!job.ok()) return ToGrpc(job.status());
+    if (grpc::Status o = CheckOwner(who, *job); !o.ok()) return o;
+  }
   const bool summary_only = req->summary_only();
   return ToGrpc(jobs_->Watch(
       req->job_id(), [&](const v1::JobEvent& e) { return writer->Write(e); },
@@ -65,8 +92,14 @@ grpc::Status TrimService::WatchTrim(grpc::ServerContext* ctx, const v1::WatchTri
 
 grpc::Status TrimService::CancelTrim(grpc::ServerContext* ctx, const v1::CancelTrimRequest* req,
                                      v1::CancelTrimResponse* resp) {
-  if (grpc::Status a = access_.Check(*ctx, Rpc::kCancelTrim); !a.ok()) return a;
+  Principal who;
+  if (grpc::Status a = access_.Check(*ctx, Rpc::kCancelTrim, &who); !a.ok()) return a;
   if (req->job_id().empty()) return ToGrpc(absl::InvalidArgumentError("job_id: empty"));
+  if (!who.ActsOnEveryJob()) {
+    absl::StatusOr<v1::Job> owned = jobs_->Get(req->job_id());
+    if (!owned.ok()) return ToGrpc(owned.status());
+    if (grpc::Status o = CheckOwner(who, *owned); !o.ok()) return o;
+  }
   absl::StatusOr<v1::Job> job = jobs_->Cancel(req->job_id());
   if (!job.ok()) return ToGrpc(job.status());
   *resp->mutable_job() = std::move(*job);
@@ -75,7 +108,8 @@ grpc::Status TrimService::CancelTrim(grpc::ServerContext* ctx, const v1::CancelT
 
 grpc::Status TrimService::ListTrims(grpc::ServerContext* ctx, const v1::ListTrimsRequest* req,
                                     v1::ListTrimsResponse* resp) {
-  if (grpc::Status a = access_.Check(*ctx, Rpc::kListTrims); !a.ok()) return a;
+  Principal who;
+  if (grpc::Status a = access_.Check(*ctx, Rpc::kListTrims, &who); !a.ok()) return a;
   if (absl::Status s = CheckPageSize(req->page_size()); !s.ok()) return ToGrpc(s);
   if (req->created_since_unix_us() < 0 || req->created_until_unix_us() < 0) {
     return ToGrpc(absl::InvalidArgumentError(
@@ -87,6 +121,7 @@ grpc::Status TrimService::ListTrims(grpc::ServerContext* ctx, const v1::ListTrim
   filter.case_name = req->case_name();
   filter.created_since_us = req->created_since_unix_us();
   filter.created_until_us = req->created_until_unix_us();
+  if (!who.ActsOnEveryJob()) filter.owner = who.name;
   absl::StatusOr<store::JobPage> page =
       store_->ListJobs(req->page_size(), req->page_token(), filter);
   if (!page.ok()) return ToGrpc(page.status());
@@ -112,7 +147,8 @@ grpc::Status TrimService::ListTrims(grpc::ServerContext* ctx, const v1::ListTrim
 grpc::Status TrimService::QueryEvaluations(grpc::ServerContext* ctx,
                                            const v1::QueryEvaluationsRequest* req,
                                            v1::QueryEvaluationsResponse* resp) {
-  if (grpc::Status a = access_.Check(*ctx, Rpc::kQueryEvaluations); !a.ok()) return a;
+  Principal who;
+  if (grpc::Status a = access_.Check(*ctx, Rpc::kQueryEvaluations, &who); !a.ok()) return a;
   if (absl::Status s = CheckPageSize(req->page_size()); !s.ok()) return ToGrpc(s);
   store::EvaluationFilter f;
   f.job_id = req->job_id();
@@ -136,6 +172,8 @@ grpc::Status TrimService::QueryEvaluations(grpc::ServerContext* ctx,
   f.case_name = req->case_name();
   f.layer = req->layer_number() - 1;
   f.worker = req->worker();
+  f.worker_credential = req->worker_credential();
+  if (!who.ActsOnEveryJob()) f.owner = who.name;
   f.finished_since_us = req->finished_since_unix_us();
   f.finished_until_us = req->finished_until_unix_us();
   f.sort = req->sort();
@@ -184,18 +222,36 @@ grpc::Status TrimService::ListWorkers(grpc::ServerContext* ctx, const v1::ListWo
 grpc::Status TrimService::InvalidateEvaluations(grpc::ServerContext* ctx,
                                                 const v1::InvalidateEvaluationsRequest* req,
                                                 v1::InvalidateEvaluationsResponse* resp) {
-  if (grpc::Status a = access_.Check(*ctx, Rpc::kInvalidateEvaluations); !a.ok()) return a;
-  absl::StatusOr<int64_t> n = store_->Invalidate(req->job_id(), req->model(), req->build_id());
-  if (!n.ok()) return ToGrpc(n.status());
-  resp->set_invalidated(*n);
+  Principal who;
+  if (grpc::Status a = access_.Check(*ctx, Rpc::kInvalidateEvaluations, &who); !a.ok()) return a;
+  store::InvalidateFilter f;
+  f.job_id = req->job_id();
+  f.model = req->model();
+  f.build_id = req->build_id();
+  f.worker = req->worker();
+  f.worker_credential = req->worker_credential();
+  absl::StatusOr<store::InvalidateResult> r = store_->Invalidate(f);
+  if (!r.ok()) return ToGrpc(r.status());
+  LogEvent(LogLevel::kWarn, "evaluations_invalidated",
+           {{"by", who.name},
+            {"job", f.job_id},
+            {"model", f.model},
+            {"build", f.build_id},
+            {"worker", f.worker},
+            {"worker_credential", f.worker_credential},
+            {"invalidated", r->invalidated},
+            {"jobs_affected", static_cast<int64_t>(r->affected_job_ids.size())}});
+  resp->set_invalidated(r->invalidated);
+  for (std::string& id : r->affected_job_ids) resp->add_affected_job_ids(std::move(id));
   return grpc::Status::OK;
 }
 
 grpc::ServerBidiReactor<v1::WorkerMessage, v1::CoordinatorMessage>* TrimService::WorkerSession(
     grpc::CallbackServerContext* ctx) {
-  if (grpc::Status a = access_.Check(*ctx, Rpc::kWorkerSession); !a.ok())
+  Principal who;
+  if (grpc::Status a = access_.Check(*ctx, Rpc::kWorkerSession, &who); !a.ok())
     return new RefusedSession(a);
-  return new WorkerSessionReactor(ctx, pool_);
+  return new WorkerSessionReactor(ctx, pool_, who.name);
 }
 
 }  // namespace rotortrim::server

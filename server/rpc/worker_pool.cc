@@ -47,7 +47,7 @@ WorkerPool::~WorkerPool() {
 }
 
 int64_t WorkerPool::Register(const v1::WorkerHello& hello, const std::string& peer, SendFn send,
-                             std::function<void()> drop) {
+                             std::function<void()> drop, const std::string& credential) {
   Deferred d;
   int64_t id;
   {
@@ -80,6 +80,7 @@ int64_t WorkerPool::Register(const v1::WorkerHello& hello, const std::string& pe
     w.allocation_end_us = hello.allocation_end_unix_us();
     w.info.set_allocation_end_unix_us(hello.allocation_end_unix_us());
     w.info.set_peer(peer);
+    w.info.set_credential(credential);
     w.info.set_connected_unix_us(NowUs());
     w.send = std::move(send);
     w.drop = std::move(drop);
@@ -88,7 +89,8 @@ int64_t WorkerPool::Register(const v1::WorkerHello& hello, const std::string& pe
       if (held.finished() || w.busy || w.unclaimed) continue;  // results follow the hello
       auto it = awaiting_.find(held.evaluation_id());
       if (it != awaiting_.end() && !held.content_key().empty() &&
-          it->second.q.task.assignment.content_key() == held.content_key()) {
+          it->second.q.task.assignment.content_key() == held.content_key() &&
+          MayReattach(it->second.q, w.info)) {
         Queued q = std::move(it->second.q);
         awaiting_.erase(it);
         const int64_t since = q.task.reattach ? q.task.reattach->dispatched_us : NowUs();
@@ -117,6 +119,7 @@ int64_t WorkerPool::Register(const v1::WorkerHello& hello, const std::string& pe
     LogEvent(LogLevel::kInfo, "worker_joined",
              {{"worker", w.info.name()},
               {"peer", peer},
+              {"credential", credential},
               {"ranks", hello.ranks()},
               {"models", absl::StrJoin(w.info.models(), ",")},
               {"held", hello.held_size()},
@@ -245,7 +248,8 @@ void WorkerPool::OnUnmatchedResultLocked(Worker& w, const v1::EvaluationResult& 
   }
   if (result.content_key().empty()) return;  // an older worker: not matched
   // A resumed dispatch waiting for its worker.
-  if (auto it = awaiting_.find(id); it != awaiting_.end() && same(it->second.q.task.assignment)) {
+  if (auto it = awaiting_.find(id); it != awaiting_.end() && same(it->second.q.task.assignment) &&
+                                    MayReattach(it->second.q, w.info)) {
     Queued q = std::move(it->second.q);
     awaiting_.erase(it);
     if (q.task.on_reattach) {
@@ -439,13 +443,18 @@ void WorkerPool::Submit(EvalTask task) {
   d.Run();
 }
 
+bool WorkerPool::MayReattach(const Queued& q, const v1::WorkerInfo& w) {
+  return !q.task.reattach || q.task.reattach->worker_credential == w.credential();
+}
+
 void WorkerPool::SubmitLocked(Queued q, Deferred& d) {
   q.attempts = q.task.prior_attempts;
   const v1::Assignment& a = q.task.assignment;
   const std::string& id = a.evaluation_id();
   // Its result arrived first (held by a worker across the restart).
   if (auto it = orphans_.find(id); it != orphans_.end() && !a.content_key().empty() &&
-                                   it->second.result.content_key() == a.content_key()) {
+                                   it->second.result.content_key() == a.content_key() &&
+                                   MayReattach(q, it->second.worker)) {
     Orphan o = std::move(it->second);
     orphans_.erase(it);
     if (q.task.on_reattach) {
@@ -460,7 +469,7 @@ void WorkerPool::SubmitLocked(Queued q, Deferred& d) {
   // A connected worker runs it (it said so in its hello).
   for (auto& [wid, w] : workers_) {
     if (!w.unclaimed || w.unclaimed->evaluation_id() != id || a.content_key().empty() ||
-        w.unclaimed->content_key() != a.content_key()) {
+        w.unclaimed->content_key() != a.content_key() || !MayReattach(q, w.info)) {
       continue;
     }
     const int attempt = w.unclaimed->attempt();

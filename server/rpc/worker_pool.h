@@ -65,6 +65,9 @@ struct EvalTask {
     int attempt = 0;
     std::string worker;
     int64_t dispatched_us = 0;
+    // The credential that worker connected with: only a worker of the same
+    // credential can deliver or be adopted for the dispatch.
+    std::string worker_credential;
   };
   std::optional<Reattach> reattach;
   int prior_attempts = 0;
@@ -103,9 +106,10 @@ class WorkerPool {
   ~WorkerPool();
 
   // A worker said hello. `drop` ends its stream (used when its heartbeats
-  // stop). Returns its id in the pool.
+  // stop); `credential` names the credential it connected with. Returns its
+  // id in the pool.
   int64_t Register(const v1::WorkerHello& hello, const std::string& peer, SendFn send,
-                   std::function<void()> drop);
+                   std::function<void()> drop, const std::string& credential = "");
   // The worker's stream ended: its evaluation (if any) is queued again.
   void Unregister(int64_t worker_id);
   void OnResult(int64_t worker_id, const v1::EvaluationResult& result);
@@ -196,6 +200,10 @@ class WorkerPool {
   };
 
   void MatchLocked(Deferred& d) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // Whether worker `w` may take over `q`'s dispatch from before a restart:
+  // it connected with the credential the dispatch went to (any worker when
+  // `q` is not a resumed dispatch).
+  static bool MayReattach(const Queued& q, const v1::WorkerInfo& w);
   // Places a submitted task: completed by a held result, adopted by the
   // worker running it, awaiting its worker (reattach), or queued. Lock held.
   void SubmitLocked(Queued q, Deferred& d) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);

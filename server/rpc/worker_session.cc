@@ -7,8 +7,12 @@
 
 namespace rotortrim::server {
 
-WorkerSessionReactor::WorkerSessionReactor(grpc::CallbackServerContext* ctx, WorkerPool* pool)
-    : ctx_(ctx), pool_(pool), shared_(std::make_shared<Shared>()) {
+WorkerSessionReactor::WorkerSessionReactor(grpc::CallbackServerContext* ctx, WorkerPool* pool,
+                                           std::string credential)
+    : ctx_(ctx),
+      pool_(pool),
+      credential_(std::move(credential)),
+      shared_(std::make_shared<Shared>()) {
   StartRead(&in_);
 }
 
@@ -30,7 +34,8 @@ void WorkerSessionReactor::OnReadDone(bool ok) {
         [shared = shared_, ctx = ctx_] {
           std::lock_guard lock(shared->mu);
           if (shared->alive) ctx->TryCancel();
-        });
+        },
+        credential_);
   } else if (in_.has_result()) {
     pool_->OnResult(id_, in_.result());
   } else if (in_.has_drain()) {

@@ -23,7 +23,8 @@ class WorkerSessionReactor final
     : public grpc::ServerBidiReactor<v1::WorkerMessage, v1::CoordinatorMessage> {
  public:
   // Starts reading; deletes itself when gRPC reports the RPC done.
-  WorkerSessionReactor(grpc::CallbackServerContext* ctx, WorkerPool* pool);
+  // `credential`: the name of the credential the worker connected with.
+  WorkerSessionReactor(grpc::CallbackServerContext* ctx, WorkerPool* pool, std::string credential);
 
   void OnReadDone(bool ok) override;
   void OnWriteDone(bool ok) override;
@@ -46,6 +47,7 @@ class WorkerSessionReactor final
 
   grpc::CallbackServerContext* const ctx_;
   WorkerPool* const pool_;
+  const std::string credential_;
   const std::shared_ptr<Shared> shared_;
   v1::WorkerMessage in_;
   int64_t id_ = 0;  // the pool's id once the hello is read; reader side only

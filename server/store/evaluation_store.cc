@@ -256,7 +256,34 @@ SELECT e.id AS evaluation_id, e.job_id, e.layer + 1 AS layer, r.rotor,
 FROM evaluation_rotors r JOIN evaluations e ON e.seq = r.seq;
 )sql";
 
-constexpr const char* kMigrations[] = {kSchemaV1, kMigrationV2, kMigrationV3, kMigrationV4};
+// v5: who: the client credential that submitted each job (jobs.owner; a
+// client sees only its own jobs) and the credential of the worker that
+// computed each evaluation and attempt (worker_credential; `trimctl evals
+// invalidate --worker-credential`). Empty for rows written without access
+// control, older rows included (docs/deployment.md, "Roles").
+constexpr const char* kMigrationV5 = R"sql(
+ALTER TABLE jobs ADD COLUMN owner TEXT NOT NULL DEFAULT '';
+ALTER TABLE evaluations ADD COLUMN worker_credential TEXT NOT NULL DEFAULT '';
+ALTER TABLE evaluation_attempts ADD COLUMN worker_credential TEXT NOT NULL DEFAULT '';
+CREATE INDEX IF NOT EXISTS jobs_owner ON jobs (owner, created_us);
+CREATE INDEX IF NOT EXISTS evaluations_worker_credential ON evaluations (worker_credential, seq);
+DROP VIEW IF EXISTS job_table;
+CREATE VIEW job_table AS
+SELECT id, case_name,
+  CASE status WHEN 1 THEN 'queued' WHEN 2 THEN 'running' WHEN 3 THEN 'converged'
+    WHEN 4 THEN 'failed' WHEN 5 THEN 'cancelled' ELSE 'unknown' END AS status,
+  message, layers, evaluations,
+  strftime('%Y-%m-%dT%H:%M:%fZ', created_us / 1e6, 'unixepoch') AS created,
+  CASE WHEN finished_us > 0 THEN strftime('%Y-%m-%dT%H:%M:%fZ', finished_us / 1e6, 'unixepoch')
+    END AS finished,
+  CASE WHEN finished_us > 0 THEN (finished_us - created_us) / 1e6 END AS wall_s,
+  advance_ratio, speed_m_s, density_kg_m3, speed_of_sound_m_s, tip_speed_m_s,
+  created_us, finished_us, owner
+FROM jobs;
+)sql";
+
+constexpr const char* kMigrations[] = {kSchemaV1, kMigrationV2, kMigrationV3, kMigrationV4,
+                                       kMigrationV5};
 static_assert(sizeof(kMigrations) / sizeof(kMigrations[0]) == kSchemaVersion);
 
 std::string SettingsJson(const v1::Evaluation& e) {
@@ -276,7 +303,7 @@ std::string ControlsJson(const v1::Evaluation& e) {
 constexpr const char* kEvalColumns =
     "id, job_id, layer, iteration, point, model, status, controls, cfx, cfy, cfz, cmx, cmy, cmz, "
     "rotor_loads, worker, message, dispatched_us, finished_us, compute_s, seq, model_settings, "
-    "build_id, content_key, cache_hit, source_id, attempts, result_sha256";
+    "build_id, content_key, cache_hit, source_id, attempts, result_sha256, worker_credential";
 
 // SHA-256 of a finished result as stored: the six coefficients' bit
 // patterns (little-endian) and the per-rotor blob.
@@ -339,6 +366,7 @@ v1::Evaluation EvalFromRow(const Stmt& s) {
   e.set_cache_hit(s.Int(24) != 0);
   e.set_source_evaluation_id(s.Text(25));
   e.set_attempts(static_cast<int>(s.Int(26)));
+  e.set_worker_credential(s.Text(28));
   return e;
 }
 
@@ -467,7 +495,8 @@ absl::Status RebuildEvaluationTable(sqlite3* db) {
       "CREATE VIEW evaluation_table AS SELECT e.id, e.job_id, j.case_name, e.layer + 1 AS layer, "
       "e.iteration, e.point, e.model, CASE e.status WHEN 1 THEN 'queued' WHEN 2 THEN 'running' "
       "WHEN 3 THEN 'done' WHEN 4 THEN 'failed' WHEN 5 THEN 'cancelled' ELSE 'unknown' END AS "
-      "status, e.worker, e.build_id, e.cache_hit, e.source_id AS source_evaluation_id, e.attempts, "
+      "status, e.worker, e.worker_credential, e.build_id, e.cache_hit, e.source_id AS "
+      "source_evaluation_id, e.attempts, "
       "e.invalidated, CASE WHEN e.dispatched_us > 0 THEN strftime('%Y-%m-%dT%H:%M:%fZ', "
       "e.dispatched_us / 1e6, 'unixepoch') END AS dispatched, CASE WHEN e.finished_us > 0 THEN "
       "strftime('%Y-%m-%dT%H:%M:%fZ', e.finished_us / 1e6, 'unixepoch') END AS finished, "
@@ -710,6 +739,7 @@ absl::StatusOr<std::unique_ptr<EvaluationStore>> EvaluationStore::Open(const std
     absl::Status s = store->Exec(kMigrations[v]);
     if (s.ok() && v + 1 == 3) s = BackfillChecksums(db);
     if (s.ok() && v + 1 == 4) s = BackfillRecords(db);
+    if (s.ok() && v + 1 == 5) s = RebuildEvaluationTable(db);  // with worker_credential
     if (s.ok()) s = store->Exec(absl::StrCat("PRAGMA user_version=", v + 1).c_str());
     if (s.ok()) s = store->Exec("COMMIT");
     if (!s.ok()) {
@@ -785,14 +815,15 @@ absl::Status EvaluationStore::PutJob(const v1::Job& job) {
   const bool first = record.has_value();
   absl::Status written = Write([this, copy = std::move(copy),
                                 record = std::move(record)]() -> absl::Status {
-    Stmt s(db_,
-           "INSERT INTO jobs (id, status, message, created_us, finished_us, evaluations, job) "
-           "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7) ON CONFLICT(id) DO UPDATE SET status=?2, "
-           "message=?3, finished_us=?5, evaluations=?6, job=?7");
+    Stmt s(
+        db_,
+        "INSERT INTO jobs (id, status, message, created_us, finished_us, evaluations, job, owner) "
+        "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8) ON CONFLICT(id) DO UPDATE SET status=?2, "
+        "message=?3, finished_us=?5, evaluations=?6, job=?7");
     if (auto st = s.status(); !st.ok()) return st;
     s.Bind(1, copy.id()).Bind(2, static_cast<int>(copy.status())).Bind(3, copy.message());
     s.Bind(4, copy.created_unix_us()).Bind(5, copy.finished_unix_us()).Bind(6, copy.evaluations());
-    s.BindBlob(7, copy.SerializeAsString());
+    s.BindBlob(7, copy.SerializeAsString()).Bind(8, copy.owner());
     if (auto st = s.Run(); !st.ok()) return st;
     return record ? WriteJobRecord(db_, copy.id(), *record) : absl::OkStatus();
   });
@@ -849,10 +880,11 @@ absl::StatusOr<JobPage> EvaluationStore::ListJobs(int page_size, const std::stri
          "SELECT rowid, job, case_name FROM jobs WHERE rowid > ?1 AND (?3 = 0 OR status = ?3) "
          "AND (?4 = '' OR case_name = ?4 OR (case_name >= ?4 || ' [' AND case_name < ?4 || "
          "' \\')) AND (?5 = 0 OR created_us >= ?5) AND (?6 = 0 OR "
-         "created_us < ?6) ORDER BY rowid LIMIT ?2");
+         "created_us < ?6) AND (?7 = 0 OR owner = ?8) ORDER BY rowid LIMIT ?2");
   if (auto st = s.status(); !st.ok()) return st;
   s.Bind(1, after).Bind(2, page_size + 1).Bind(3, static_cast<int64_t>(filter.status));
   s.Bind(4, filter.case_name).Bind(5, filter.created_since_us).Bind(6, filter.created_until_us);
+  s.Bind(7, filter.owner ? 1 : 0).Bind(8, filter.owner.value_or(""));
   JobPage page;
   int64_t last = 0;
   int rc;
@@ -932,15 +964,17 @@ absl::Status EvaluationStore::RecordDispatched(const v1::Evaluation& ev) {
   return Write([this, e = ev]() -> absl::Status {
     Stmt s(db_,
            "INSERT INTO evaluations (id, job_id, layer, iteration, point, model, model_settings, "
-           "status, controls, worker, dispatched_us, content_key, cache_hit, source_id, attempts) "
-           "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15) "
-           "ON CONFLICT(id) DO UPDATE SET status=?8, worker=?10, dispatched_us=?11, attempts=?15");
+           "status, controls, worker, dispatched_us, content_key, cache_hit, source_id, attempts, "
+           "worker_credential) "
+           "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16) "
+           "ON CONFLICT(id) DO UPDATE SET status=?8, worker=?10, dispatched_us=?11, attempts=?15, "
+           "worker_credential=?16");
     if (auto st = s.status(); !st.ok()) return st;
     s.Bind(1, e.id()).Bind(2, e.job_id()).Bind(3, e.layer()).Bind(4, e.iteration());
     s.Bind(5, e.point()).Bind(6, e.model()).Bind(7, SettingsJson(e));
     s.Bind(8, static_cast<int>(e.status())).Bind(9, ControlsJson(e)).Bind(10, e.worker());
     s.Bind(11, e.dispatched_unix_us()).Bind(12, e.content_key()).Bind(13, e.cache_hit() ? 1 : 0);
-    s.Bind(14, e.source_evaluation_id()).Bind(15, e.attempts());
+    s.Bind(14, e.source_evaluation_id()).Bind(15, e.attempts()).Bind(16, e.worker_credential());
     if (auto st = s.Run(); !st.ok()) return st;
     absl::StatusOr<int64_t> seq = SeqOf(db_, e.id());
     if (!seq.ok()) return seq.status();
@@ -956,7 +990,8 @@ absl::Status EvaluationStore::RecordFinished(const v1::Evaluation& ev) {
     Stmt s(db_,
            "UPDATE evaluations SET status=?2, cfx=?3, cfy=?4, cfz=?5, cmx=?6, cmy=?7, cmz=?8, "
            "rotor_loads=?9, worker=?10, message=?11, finished_us=?12, compute_s=?13, build_id=?14, "
-           "cache_hit=?15, source_id=?16, attempts=?17, result_sha256=?18 WHERE id=?1");
+           "cache_hit=?15, source_id=?16, attempts=?17, result_sha256=?18, worker_credential=?19 "
+           "WHERE id=?1");
     if (auto st = s.status(); !st.ok()) return st;
     const v1::Loads& l = e.loads();
     s.Bind(1, e.id()).Bind(2, static_cast<int>(e.status()));
@@ -972,6 +1007,7 @@ absl::Status EvaluationStore::RecordFinished(const v1::Evaluation& ev) {
     s.Bind(18, e.status() == v1::EVALUATION_STATUS_DONE ? ResultChecksum(loads, blob) : "");
     s.Bind(12, e.finished_unix_us()).Bind(13, e.compute_seconds()).Bind(14, e.build_id());
     s.Bind(15, e.cache_hit() ? 1 : 0).Bind(16, e.source_evaluation_id()).Bind(17, e.attempts());
+    s.Bind(19, e.worker_credential());
     if (auto st = s.Run(); !st.ok()) return st;
     // (Direct writes only: in a group commit the row is in the same batch.)
     if (!group_commit_ && sqlite3_changes(db_) != 1) {
@@ -1109,6 +1145,14 @@ absl::StatusOr<Sql> FilterSql(sqlite3* db, const EvaluationFilter& f) {
     q.text += " AND e.worker = ?";
     q.binds.emplace_back(f.worker);
   }
+  if (!f.worker_credential.empty()) {
+    q.text += " AND e.worker_credential = ?";
+    q.binds.emplace_back(f.worker_credential);
+  }
+  if (f.owner) {
+    q.text += " AND e.job_id IN (SELECT id FROM jobs WHERE owner = ?)";
+    q.binds.emplace_back(*f.owner);
+  }
   if (f.finished_since_us > 0) {
     q.text += " AND e.finished_us >= ?";
     q.binds.emplace_back(f.finished_since_us);
@@ -1120,7 +1164,7 @@ absl::StatusOr<Sql> FilterSql(sqlite3* db, const EvaluationFilter& f) {
   // Whether a job, case or flight condition narrows the rows to a few jobs'
   // evaluations (found by evaluations_job): control ranges are then checked
   // row by row instead of listing every evaluation in them.
-  bool narrowed = !f.job_id.empty() || !f.job_ids.empty() || !f.case_name.empty();
+  bool narrowed = !f.job_id.empty() || !f.job_ids.empty() || !f.case_name.empty() || f.owner;
   for (const RangeFilter& r : f.ranges) {
     for (const char* c : kFlightColumns) narrowed = narrowed || r.field == c;
   }
@@ -1297,11 +1341,11 @@ absl::Status EvaluationStore::RecordAttempt(const AttemptRecord& attempt) {
   return Write([this, a = attempt]() -> absl::Status {
     Stmt s(db_,
            "INSERT OR REPLACE INTO evaluation_attempts (evaluation_id, attempt, worker, "
-           "dispatched_us, "
-           "finished_us, outcome, message) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)");
+           "dispatched_us, finished_us, outcome, message, worker_credential) VALUES (?1, ?2, ?3, "
+           "?4, ?5, ?6, ?7, ?8)");
     if (auto st = s.status(); !st.ok()) return st;
     s.Bind(1, a.evaluation_id).Bind(2, a.attempt).Bind(3, a.worker).Bind(4, a.dispatched_us);
-    s.Bind(5, a.finished_us).Bind(6, a.outcome).Bind(7, a.message);
+    s.Bind(5, a.finished_us).Bind(6, a.outcome).Bind(7, a.message).Bind(8, a.worker_credential);
     return s.Run();
   });
 }
@@ -1311,39 +1355,78 @@ absl::StatusOr<std::vector<AttemptRecord>> EvaluationStore::Attempts(const std::
   std::lock_guard lock(mu_);
   Stmt s(db_,
          "SELECT a.evaluation_id, a.attempt, a.worker, a.dispatched_us, a.finished_us, a.outcome, "
-         "a.message FROM evaluation_attempts a JOIN evaluations e ON e.id = a.evaluation_id "
+         "a.message, a.worker_credential FROM evaluation_attempts a JOIN evaluations e ON e.id = "
+         "a.evaluation_id "
          "WHERE e.job_id = ?1 ORDER BY e.seq, a.attempt");
   if (auto st = s.status(); !st.ok()) return st;
   s.Bind(1, job_id);
   std::vector<AttemptRecord> out;
   while (s.Step() == SQLITE_ROW) {
     out.push_back({s.Text(0), static_cast<int>(s.Int(1)), s.Text(2), s.Int(3), s.Int(4), s.Text(5),
-                   s.Text(6)});
+                   s.Text(6), s.Text(7)});
   }
   return out;
 }
 
-absl::StatusOr<int64_t> EvaluationStore::Invalidate(const std::string& job_id,
-                                                    const std::string& model,
-                                                    const std::string& build_id) {
-  if (job_id.empty() && model.empty() && build_id.empty()) {
-    return absl::InvalidArgumentError("invalidate: give a job, a model or a build id");
+absl::StatusOr<InvalidateResult> EvaluationStore::Invalidate(const InvalidateFilter& f) {
+  if (f.job_id.empty() && f.model.empty() && f.build_id.empty() && f.worker.empty() &&
+      f.worker_credential.empty()) {
+    return absl::InvalidArgumentError(
+        "invalidate: give a job, a model, a build id, a worker or a worker credential");
   }
   FlushForRead();
-  std::string sql =
-      "UPDATE evaluations SET invalidated = 1 WHERE invalidated = 0 AND cache_hit = 0 AND status = "
-      "3";
-  if (!job_id.empty()) sql += " AND job_id = ?1";
-  if (!model.empty()) sql += " AND model = ?2";
-  if (!build_id.empty()) sql += " AND build_id = ?3";
+  std::string where = "invalidated = 0 AND cache_hit = 0 AND status = 3";
+  if (!f.job_id.empty()) where += " AND job_id = ?1";
+  if (!f.model.empty()) where += " AND model = ?2";
+  if (!f.build_id.empty()) where += " AND build_id = ?3";
+  if (!f.worker.empty()) where += " AND worker = ?4";
+  if (!f.worker_credential.empty()) where += " AND worker_credential = ?5";
   std::lock_guard lock(mu_);
-  Stmt s(db_, sql.c_str());
-  if (auto st = s.status(); !st.ok()) return st;
-  if (!job_id.empty()) s.Bind(1, job_id);
-  if (!model.empty()) s.Bind(2, model);
-  if (!build_id.empty()) s.Bind(3, build_id);
-  if (auto st = s.Run(); !st.ok()) return st;
-  return static_cast<int64_t>(sqlite3_changes(db_));
+  if (auto st = Exec("BEGIN IMMEDIATE"); !st.ok()) return st;
+  InvalidateResult result;
+  absl::Status st = [&]() -> absl::Status {
+    if (auto e = Exec("CREATE TEMP TABLE IF NOT EXISTS invalidating (id TEXT PRIMARY KEY); "
+                      "DELETE FROM invalidating");
+        !e.ok()) {
+      return e;
+    }
+    Stmt pick(
+        db_,
+        absl::StrCat("INSERT INTO invalidating SELECT id FROM evaluations WHERE ", where).c_str());
+    if (auto e = pick.status(); !e.ok()) return e;
+    if (!f.job_id.empty()) pick.Bind(1, f.job_id);
+    if (!f.model.empty()) pick.Bind(2, f.model);
+    if (!f.build_id.empty()) pick.Bind(3, f.build_id);
+    if (!f.worker.empty()) pick.Bind(4, f.worker);
+    if (!f.worker_credential.empty()) pick.Bind(5, f.worker_credential);
+    if (auto e = pick.Run(); !e.ok()) return e;
+    if (auto e = Exec("UPDATE evaluations SET invalidated = 1 WHERE id IN (SELECT id FROM "
+                      "invalidating)");
+        !e.ok()) {
+      return e;
+    }
+    result.invalidated = sqlite3_changes(db_);
+    // The jobs whose answers rest on them: those that computed them and
+    // those that reused them.
+    Stmt jobs(db_,
+              "SELECT job_id FROM evaluations WHERE id IN (SELECT id FROM invalidating) OR "
+              "source_id IN (SELECT id FROM invalidating) GROUP BY job_id ORDER BY MIN(seq) "
+              "LIMIT ?1");
+    if (auto e = jobs.status(); !e.ok()) return e;
+    jobs.Bind(1, static_cast<int64_t>(kMaxAffectedJobs));
+    int rc;
+    while ((rc = jobs.Step()) == SQLITE_ROW) result.affected_job_ids.push_back(jobs.Text(0));
+    if (rc != SQLITE_DONE) {
+      return absl::InternalError(absl::StrCat("store ", path_, ": sqlite: ", sqlite3_errmsg(db_)));
+    }
+    return Exec("DELETE FROM invalidating");
+  }();
+  if (st.ok()) st = Exec("COMMIT");
+  if (!st.ok()) {
+    (void)Exec("ROLLBACK");  // the error to report is st's
+    return st;
+  }
+  return result;
 }
 
 absl::Status EvaluationStore::Checkpoint(const v1::Job& job, const v1::IterationRecord& record) {

@@ -25,7 +25,7 @@ struct sqlite3;
 
 namespace rotortrim::store {
 
-inline constexpr int kSchemaVersion = 4;
+inline constexpr int kSchemaVersion = 5;
 // SQLite's application_id of a rotortrim store ("RTRM"): a file of another
 // program is refused, not taken over.
 inline constexpr int64_t kApplicationId = 0x5254524d;
@@ -55,8 +55,12 @@ struct EvaluationFilter {
   // The case's name; also selects the points of a `trimctl sweep` of it
   // (named "NAME [KEY=VALUE ...]"). Empty: any.
   std::string case_name;
-  int layer = -1;                   // 0-based as in v1::Evaluation; -1: any
-  std::string worker;               // empty: any
+  int layer = -1;                 // 0-based as in v1::Evaluation; -1: any
+  std::string worker;             // the name a worker gave itself; empty: any
+  std::string worker_credential;  // the credential it connected with; empty: any
+  // Evaluations of the jobs this client credential submitted (a client sees
+  // only its own); unset: any job.
+  std::optional<std::string> owner;
   int64_t finished_since_us = 0;    // finished at or after; 0: unbounded
   int64_t finished_until_us = 0;    // finished before; 0: unbounded
   std::vector<RangeFilter> ranges;  // all must hold
@@ -70,6 +74,7 @@ struct JobFilter {
   std::string case_name;                              // as EvaluationFilter::case_name
   int64_t created_since_us = 0;                       // created at or after; 0: unbounded
   int64_t created_until_us = 0;                       // created before; 0: unbounded
+  std::optional<std::string> owner;                   // jobs this credential submitted; unset: any
 };
 
 struct EvaluationPage {
@@ -86,7 +91,26 @@ struct AttemptRecord {
   int64_t finished_us = 0;
   std::string outcome;  // done | failed | lost | cancelled | deadline
   std::string message;
+  std::string worker_credential;  // the credential the worker connected with
 };
+
+// Which finished, computed evaluations EvaluationStore::Invalidate marks;
+// every given field must hold, and at least one must be given.
+struct InvalidateFilter {
+  std::string job_id;
+  std::string model;
+  std::string build_id;
+  std::string worker;             // the name a worker gave itself
+  std::string worker_credential;  // the credential it connected with
+};
+
+struct InvalidateResult {
+  int64_t invalidated = 0;
+  // Jobs whose evaluations computed or reused an invalidated result, oldest
+  // first, at most kMaxAffectedJobs.
+  std::vector<std::string> affected_job_ids;
+};
+inline constexpr int kMaxAffectedJobs = 10000;
 
 struct JobPage {
   std::vector<v1::Job> jobs;
@@ -159,8 +183,7 @@ class EvaluationStore {
   absl::StatusOr<std::vector<AttemptRecord>> Attempts(const std::string& job_id);
   // Marks matching finished, computed evaluations as not reusable; returns
   // how many.
-  absl::StatusOr<int64_t> Invalidate(const std::string& job_id, const std::string& model,
-                                     const std::string& build_id);
+  absl::StatusOr<InvalidateResult> Invalidate(const InvalidateFilter& filter);
   // The job row and one iteration record, committed in one transaction.
   absl::Status Checkpoint(const v1::Job& job, const v1::IterationRecord& record);
 

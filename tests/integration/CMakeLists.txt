@@ -94,3 +94,13 @@ target_compile_definitions(watch_test PRIVATE TRIMCTL_PATH="$<TARGET_FILE:trimct
   TRIMD_PATH="$<TARGET_FILE:trimd>")
 add_dependencies(watch_test trimd trimctl trim-worker)
 gtest_discover_tests(watch_test PROPERTIES LABELS service TIMEOUT 300)
+
+# Roles on a shared trimd: job ownership, worker attribution, client certificates.
+add_executable(access_test access_test.cc)
+target_include_directories(access_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(access_test PRIVATE rotortrim_proto gRPC::grpc++ nlohmann_json::nlohmann_json
+  GTest::gtest_main)
+target_compile_definitions(access_test PRIVATE TRIMD_PATH="$<TARGET_FILE:trimd>"
+  TRIMCTL_PATH="$<TARGET_FILE:trimctl>" WORKER_PATH="$<TARGET_FILE:trim-worker>")
+add_dependencies(access_test trimd trimctl trim-worker)
+gtest_discover_tests(access_test PROPERTIES LABELS service TIMEOUT 300)

@@ -377,7 +377,8 @@ TEST_F(ServiceTest, EachRoleMayCallOnlyItsRpcs) {
                                         : grpc::StatusCode::PERMISSION_DENIED;
       EXPECT_EQ(s.error_code(), want) << role << " token, " << rpc << ": " << s.error_message();
       if (want == grpc::StatusCode::PERMISSION_DENIED) {
-        EXPECT_NE(s.error_message().find("the " + role + " token may not call " + rpc),
+        EXPECT_NE(s.error_message().find("the " + role + " credential '" + role +
+                                         "' may not call " + rpc),
                   std::string::npos)
             << s.error_message();
       }
@@ -389,7 +390,10 @@ TEST_F(ServiceTest, EachRoleMayCallOnlyItsRpcs) {
        dir_ + "/client.token", "--admin-token-file", dir_ + "/client.token"},
       true);
   EXPECT_EQ(same.exit_code, 2) << same.output;
-  EXPECT_NE(same.output.find("holds the same token as the client token file"), std::string::npos)
+  EXPECT_NE(same.output.find("holds the same token as " + dir_ +
+                             "/client.token (--client-token-file): each credential needs a "
+                             "token of its own"),
+            std::string::npos)
       << same.output;
 }
 

@@ -142,6 +142,7 @@ struct RecordingWorker {
 
   std::vector<std::pair<std::string, int>> cancelled;  // evaluation id, attempt
   std::vector<v1::HeldEvaluation> held;                // named in the hello
+  std::string credential = "workers";                  // the one it connects with
 
   void Connect(WorkerPool& pool, const std::string& name) {
     v1::WorkerHello hello;
@@ -164,7 +165,7 @@ struct RecordingWorker {
           }
           return true;
         },
-        [] {});
+        [] {}, credential);
   }
   size_t Count() {
     std::lock_guard lock(mu);
@@ -381,7 +382,7 @@ EvalTask ResumedTask(const std::string& id, int attempt, Outcome* out) {
   EvalTask t = Task(id, "analytic", out);
   t.assignment.set_content_key("key-" + id);
   t.prior_attempts = attempt;
-  t.reattach = EvalTask::Reattach{attempt, "w", 0};
+  t.reattach = EvalTask::Reattach{attempt, "w", 0, "workers"};
   return t;
 }
 
@@ -420,6 +421,32 @@ TEST(WorkerPoolTest, AResumedDispatchIsAdoptedByTheWorkerThatStillRunsIt) {
   EXPECT_EQ(out.worker, "holder");
   EXPECT_THAT(ended.outcomes, ElementsAre("done"));
   EXPECT_EQ(other.Count() + holder.Count(), 0u);
+}
+
+// Only a worker of the credential the dispatch went to may take it over
+// after a restart: another credential's worker that claims to hold it (or
+// delivers a result for it) is not adopted, and the dispatch is not ended by
+// it.
+TEST(WorkerPoolTest, AResumedDispatchIsNotTakenOverByAWorkerOfAnotherCredential) {
+  WorkerPool pool;
+  Outcome out;
+  EvalTask task = ResumedTask("JOB-1", 1, &out);
+  pool.Submit(std::move(task));
+  RecordingWorker impostor;
+  impostor.credential = "rogue";
+  impostor.held = {Held("JOB-1", 1, false)};
+  impostor.Connect(pool, "w");  // the same name as the original worker
+  EXPECT_FALSE(out.result.has_value());
+  pool.OnResult(impostor.id, KeyedResult("JOB-1", 1, true));
+  EXPECT_FALSE(out.result.has_value());
+  EXPECT_EQ(Find(pool, "w")->credential(), "rogue");
+
+  RecordingWorker genuine;
+  genuine.held = {Held("JOB-1", 1, false)};
+  genuine.Connect(pool, "w2");
+  pool.OnResult(genuine.id, KeyedResult("JOB-1", 1, true));
+  ASSERT_TRUE(out.result.has_value());
+  EXPECT_EQ(out.worker, "w2");
 }
 
 // The worker reconnected (and finished) before the restarted trimd resumed

@@ -347,9 +347,106 @@ TEST_F(StoreTest, ReusableLookupIgnoresCacheHitsAndInvalidated) {
   auto hit = (*store)->FindReusable("k1");
   ASSERT_TRUE(hit.ok() && hit->has_value());
   EXPECT_EQ((**hit).id(), "a");
-  EXPECT_EQ(*(*store)->Invalidate("j1", "", ""), 1);
+  InvalidateFilter of_job;
+  of_job.job_id = "j1";
+  EXPECT_EQ((*store)->Invalidate(of_job)->invalidated, 1);
   EXPECT_FALSE((*(*store)->FindReusable("k1")).has_value());
-  EXPECT_FALSE((*store)->Invalidate("", "", "").ok());
+  EXPECT_FALSE((*store)->Invalidate(InvalidateFilter{}).ok());
+}
+
+// Each result is attributed to the credential of the worker that computed
+// it; invalidating a credential's results marks exactly those, and names
+// the jobs that computed or reused one of them.
+TEST_F(StoreTest, AWorkerCredentialsResultsAreInvalidatedWithTheJobsThatUsedThem) {
+  auto store = EvaluationStore::Open(path_);
+  ASSERT_TRUE(store.ok());
+  auto finish = [&](v1::Evaluation e) {
+    ASSERT_TRUE((*store)->RecordDispatched(e).ok());
+    e.set_status(v1::EVALUATION_STATUS_DONE);
+    e.mutable_loads()->set_cfy(0.5);
+    ASSERT_TRUE((*store)->RecordFinished(e).ok());
+  };
+  v1::Evaluation bad = MakeEval("bad", "j1", "actuator");
+  bad.set_content_key("k-bad");
+  bad.set_worker("node-7");
+  bad.set_worker_credential("rogue");
+  finish(bad);
+  v1::Evaluation good = MakeEval("good", "j1", "actuator");
+  good.set_content_key("k-good");
+  good.set_worker("node-7");  // the same self-given name, another credential
+  good.set_worker_credential("cluster");
+  finish(good);
+  v1::Evaluation reused = MakeEval("reused", "j2", "actuator");
+  reused.set_content_key("k-bad");
+  reused.set_cache_hit(true);
+  reused.set_source_evaluation_id("bad");
+  reused.set_worker_credential("rogue");
+  finish(reused);
+  v1::Evaluation other = MakeEval("other", "j3", "actuator");
+  other.set_content_key("k-good");
+  other.set_worker_credential("cluster");
+  finish(other);
+
+  EvaluationFilter by_credential;
+  by_credential.worker_credential = "rogue";
+  auto rows = (*store)->QueryEvaluations(by_credential, 10, "");
+  ASSERT_TRUE(rows.ok()) << rows.status();
+  ASSERT_EQ(rows->evaluations.size(), 2u);
+  EXPECT_EQ(rows->evaluations[0].worker_credential(), "rogue");
+
+  InvalidateFilter f;
+  f.worker_credential = "rogue";
+  auto r = (*store)->Invalidate(f);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->invalidated, 1);  // the computed one; the cache hit is a copy
+  EXPECT_EQ(r->affected_job_ids, (std::vector<std::string>{"j1", "j2"}));
+  EXPECT_FALSE((*(*store)->FindReusable("k-bad")).has_value());
+  EXPECT_TRUE((*(*store)->FindReusable("k-good")).has_value());
+  // Every given filter must hold.
+  InvalidateFilter both;
+  both.worker = "node-7";
+  both.worker_credential = "nobody";
+  EXPECT_EQ((*store)->Invalidate(both)->invalidated, 0);
+}
+
+// A client sees only the jobs it submitted and their evaluations.
+TEST_F(StoreTest, AnOwnersJobsAndEvaluationsAreSelectedByOwner) {
+  auto store = EvaluationStore::Open(path_);
+  ASSERT_TRUE(store.ok());
+  for (const auto& [id, owner] : {std::pair{"ja", "alice"}, {"jb", "bob"}, {"ja2", "alice"}}) {
+    v1::Job job;
+    job.set_id(id);
+    job.set_owner(owner);
+    job.set_status(v1::JOB_STATUS_RUNNING);
+    ASSERT_TRUE((*store)->PutJob(job).ok());
+    ASSERT_TRUE((*store)->RecordDispatched(MakeEval(std::string(id) + "-e", id, "actuator")).ok());
+  }
+  JobFilter jobs_of_alice;
+  jobs_of_alice.owner = "alice";
+  auto page = (*store)->ListJobs(10, "", jobs_of_alice);
+  ASSERT_TRUE(page.ok()) << page.status();
+  ASSERT_EQ(page->jobs.size(), 2u);
+  EXPECT_EQ(page->jobs[0].id(), "ja");
+  EXPECT_EQ(page->jobs[0].owner(), "alice");
+  EXPECT_EQ(page->jobs[1].id(), "ja2");
+  EXPECT_EQ((*store)->ListJobs(10, "", JobFilter{})->jobs.size(), 3u);
+  EvaluationFilter evals_of_bob;
+  evals_of_bob.owner = "bob";
+  auto rows = (*store)->QueryEvaluations(evals_of_bob, 10, "");
+  ASSERT_TRUE(rows.ok()) << rows.status();
+  ASSERT_EQ(rows->evaluations.size(), 1u);
+  EXPECT_EQ(rows->evaluations[0].job_id(), "jb");
+  // The owner is a typed column of job_table too.
+  sqlite3* db;
+  ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* st;
+  ASSERT_EQ(sqlite3_prepare_v2(db, "SELECT count(*) FROM job_table WHERE owner = 'alice'", -1, &st,
+                               nullptr),
+            SQLITE_OK);
+  ASSERT_EQ(sqlite3_step(st), SQLITE_ROW);
+  EXPECT_EQ(sqlite3_column_int(st, 0), 2);
+  sqlite3_finalize(st);
+  sqlite3_close(db);
 }
 
 // One trimd per store: a second open of the same file is refused, naming the
