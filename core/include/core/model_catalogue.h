@@ -26,7 +26,8 @@ struct ModelInfo {
   Model model;
   std::string_view name;  // as in case files and on the wire
   int revision;           // built-in models; 0 for external (its version is in its settings)
-  bool builtin;           // evaluated by every trim-worker
+  bool builtin;           // computed inside a worker process (not a command it runs)
+  bool test_only;         // offered only by the test workers (trim-worker-test, trim-eval-test)
   std::string_view doc;
 };
 
@@ -35,13 +36,13 @@ inline constexpr int kUnsteadyModelRevision = 2;
 inline constexpr int kAnalyticModelRevision = 1;
 
 inline constexpr std::array<ModelInfo, 4> kModels = {{
-    {Model::kActuator, "actuator", kActuatorModelRevision, true,
+    {Model::kActuator, "actuator", kActuatorModelRevision, true, false,
      "quasi-steady blade-element actuator disk (docs/actuator_model.md)"},
-    {Model::kUnsteady, "unsteady", kUnsteadyModelRevision, true,
+    {Model::kUnsteady, "unsteady", kUnsteadyModelRevision, true, false,
      "free-vortex-wake lifting line (docs/unsteady_model.md)"},
-    {Model::kExternal, "external", 0, false,
+    {Model::kExternal, "external", 0, false, false,
      "a flow solver the workers run as a command (docs/external_solvers.md)"},
-    {Model::kAnalytic, "analytic", kAnalyticModelRevision, true,
+    {Model::kAnalytic, "analytic", kAnalyticModelRevision, true, true,
      "a cheap test model without physics (docs/analytic_model.md)"},
 }};
 
