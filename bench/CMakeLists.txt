@@ -12,8 +12,10 @@ target_include_directories(service_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(service_bench PRIVATE rotortrim_store rotortrim_proto rotortrim_access_token
   gRPC::grpc++
   SQLite::SQLite3)
-target_compile_definitions(service_bench PRIVATE TRIMD_PATH="$<TARGET_FILE:trimd>")
-add_dependencies(service_bench trimd trim-worker)
+# Its workers are trim-worker-test (the analytic model).
+target_compile_definitions(service_bench PRIVATE TRIMD_PATH="$<TARGET_FILE:trimd>"
+  WORKER_TEST_PATH="$<TARGET_FILE:trim-worker-test>")
+add_dependencies(service_bench trimd trim-worker-test)
 
 # Two-layer trim on the pure models, for the Jacobian-policy counts (a program
 # printing figures).
@@ -30,8 +32,8 @@ target_link_libraries(unsteady_bench PRIVATE rotortrim_aero Threads::Threads)
 # Per-evaluation overhead of the external-solver protocol (prints figures).
 add_executable(external_bench external_bench.cc)
 target_include_directories(external_bench PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(external_bench PRIVATE rotortrim_worker)
-add_dependencies(external_bench trim-eval)
+target_link_libraries(external_bench PRIVATE rotortrim_worker rotortrim_analytic_test_model)
+add_dependencies(external_bench trim-eval-test)
 
 # A shared trimd under load with a worker kill and a garbage client; checks
 # the store and prints latency and peak RSS (a program, docs/performance.md).
@@ -39,8 +41,8 @@ add_executable(load_bench load_bench.cc)
 target_include_directories(load_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(load_bench PRIVATE rotortrim_proto gRPC::grpc++ SQLite::SQLite3 Threads::Threads)
 target_compile_definitions(load_bench PRIVATE TRIMD_PATH="$<TARGET_FILE:trimd>"
-  WORKER_PATH="$<TARGET_FILE:trim-worker>")
-add_dependencies(load_bench trimd trim-worker)
+  WORKER_TEST_PATH="$<TARGET_FILE:trim-worker-test>")
+add_dependencies(load_bench trimd trim-worker-test)
 
 # The store on 1,000,000 evaluations: flight-condition range queries and
 # bytes per evaluation (Google Benchmark; docs/store.md, "Query speed and size").

@@ -1,7 +1,7 @@
 // Overhead of the external-solver protocol per evaluation (a program printing
 // figures): worker::EvaluateExternal with (a) a shell solver that only writes
-// a fixed result.json, (b) trim-eval running the analytic test model, and
-// (c) the same analytic model called in-process, for comparison.
+// a fixed result.json, (b) trim-eval-test running the analytic test model,
+// and (c) the same analytic model called in-process, for comparison.
 //   build/bin/external_bench [evaluations=200]
 #include <chrono>
 #include <cstdio>
@@ -11,6 +11,8 @@
 
 #include "worker/evaluate.h"
 #include "worker/external_solver.h"
+#include "worker/models/model.h"
+#include "worker/testing/analytic_test_model.h"
 
 namespace {
 
@@ -65,7 +67,7 @@ int main(int argc, char** argv) {
   o.work_root =
       std::filesystem::temp_directory_path() / ("external_bench." + std::to_string(getpid()));
   o.solvers = {{"echo", "echo '{\"loads\": {\"cfy\": 0.009}}' > result.json"},
-               {"trim-eval", bin + "/trim-eval"}};
+               {"trim-eval", bin + "/trim-eval-test"}};
   const double echo = MillisecondsPer(
       n, [&] { return rotortrim::worker::EvaluateExternal(Probe("echo"), o).ok(); });
   const double eval = MillisecondsPer(
@@ -73,11 +75,13 @@ int main(int argc, char** argv) {
   rotortrim::v1::Assignment in_process = Probe("none");
   in_process.mutable_layer()->clear_external();
   in_process.mutable_layer()->set_model("analytic");
+  rotortrim::worker::ModelRegistry models;
+  if (!rotortrim::worker::RegisterAnalyticTestModel(models).ok()) return 1;
   const double direct =
-      MillisecondsPer(n, [&] { return rotortrim::worker::Evaluate(in_process, {}).ok(); });
+      MillisecondsPer(n, [&] { return rotortrim::worker::Evaluate(models, in_process, {}).ok(); });
   std::printf("external-solver protocol, %d evaluations each (ms per evaluation):\n", n);
   std::printf("  shell solver writing a fixed result.json   %8.3f\n", echo);
-  std::printf("  trim-eval, analytic model                  %8.3f\n", eval);
+  std::printf("  trim-eval-test, analytic model             %8.3f\n", eval);
   std::printf("  analytic model in-process (no protocol)    %8.3f\n", direct);
   std::filesystem::remove_all(o.work_root);
   return 0;

@@ -172,7 +172,7 @@ int main(int argc, char** argv) {
                                     "none",
                                     "-np",
                                     "1",
-                                    WORKER_PATH,
+                                    WORKER_TEST_PATH,
                                     "--coordinator",
                                     addr,
                                     "--name",

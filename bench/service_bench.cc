@@ -101,8 +101,9 @@ int main(int argc, char** argv) {
 
   const std::string token = "bench-token-0123456789abcdef", token_file = dir + "/token";
   std::vector<std::string> trimd_args = {
-      TRIMD_PATH, "--listen",        "127.0.0.1:0",          "--store",
-      store,      "--local-workers", std::to_string(workers)};
+      TRIMD_PATH,      "--listen",        "127.0.0.1:0",           "--store",
+      store,           "--local-workers", std::to_string(workers), "--worker-binary",
+      WORKER_TEST_PATH};
   if (with_token) {
     std::ofstream(token_file) << token << "\n";
     chmod(token_file.c_str(), 0600);

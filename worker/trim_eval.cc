@@ -10,29 +10,41 @@
 //                                                 $ROTORTRIM_RESULT)
 // Exit status: 0 with result.json written (loads, or the model's error in
 // "error"); 2 if the request cannot be read or its settings are not a layer.
+// trim-eval offers the built-in models (worker/trim_eval_main.cc),
+// trim-eval-test the analytic test model too
+// (worker/testing/trim_eval_test_main.cc).
+#include "worker/trim_eval.h"
+
 #include <CLI/CLI.hpp>
 #include <iostream>
 #include <map>
 #include <string>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "core/model_catalogue.h"
 #include "proto/build_info.h"
 #include "proto/convert/layer_fields.h"
 #include "worker/evaluate.h"
 #include "worker/external_protocol.h"
 
+namespace rotortrim::worker {
 namespace {
-
-using rotortrim::worker::EnvOr;
 
 int Fail(const std::string& message) {
   std::cerr << "trim-eval: " << message << "\n";
   return 2;
 }
 
+// "actuator, unsteady or analytic".
+std::string OrList(const std::vector<std::string>& names) {
+  if (names.size() < 2) return absl::StrJoin(names, "");
+  return absl::StrCat(absl::StrJoin(names.begin(), names.end() - 1, ", "), " or ", names.back());
+}
+
 }  // namespace
 
-int main(int argc, char** argv) {
+int TrimEvalMain(int argc, char** argv, const ModelRegistry& models) {
   CLI::App app{"trim-eval: a built-in rotortrim model as an external solver"};
   app.set_version_flag("--version", std::string("trim-eval ") + rotortrim::BuildId());
   std::string request_path = EnvOr("ROTORTRIM_REQUEST", "request.json");
@@ -48,15 +60,14 @@ int main(int argc, char** argv) {
   const std::map<std::string, std::string> keys(request.settings().begin(),
                                                 request.settings().end());
   if (!keys.count("model")) {
-    return Fail(request_path +
-                ": settings.model: missing (the built-in model to run: actuator, "
-                "unsteady or analytic)");
+    return Fail(absl::StrCat(request_path, ": settings.model: missing (the built-in model to run: ",
+                             OrList(models.Names()), ")"));
   }
   absl::StatusOr<rotortrim::v1::Layer> layer = rotortrim::convert::LayerFromTexts(keys);
   if (!layer.ok()) {
     return Fail(absl::StrCat(request_path, ": settings.", layer.status().message()));
   }
-  if (layer->model() == "external") {
+  if (core::ModelFromName(layer->model()) == core::Model::kExternal) {
     return Fail(request_path + ": settings.model: external is not a built-in model");
   }
 
@@ -66,7 +77,7 @@ int main(int argc, char** argv) {
   *a.mutable_case_() = request.case_();
   *a.mutable_layer() = *layer;
   *a.mutable_controls() = request.controls();
-  const rotortrim::v1::EvaluationResult r = rotortrim::worker::Evaluate(a, {});
+  const rotortrim::v1::EvaluationResult r = rotortrim::worker::Evaluate(models, a, {});
 
   rotortrim::v1::ExternalResult result;
   if (r.ok()) {
@@ -81,3 +92,5 @@ int main(int argc, char** argv) {
   }
   return 0;
 }
+
+}  // namespace rotortrim::worker

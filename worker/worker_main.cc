@@ -1,14 +1,14 @@
-// trim-worker: an MPI solver job. Rank 0 dials the coordinator and receives
-// assignments; each is broadcast to every rank, every rank computes its
-// share, partial loads are reduced, and rank 0 returns the result.
-//   mpirun -np K trim-worker --coordinator HOST:PORT [--name NAME]
-//                            [--external NAME=COMMAND ...] [--idle-exit SECONDS]
-//                            [--drain-hand-back]
+// trim-worker's program (worker/main.cc; trim-worker-test's too,
+// worker/testing/trim_worker_test_main.cc). Rank 0 dials the coordinator and
+// receives assignments; each is broadcast to every rank, every rank computes
+// its share, partial loads are reduced, and rank 0 returns the result.
 // SIGTERM or SIGINT on rank 0 drains the worker: it finishes its evaluation
 // (or, with --drain-hand-back, gives it back to trimd at once), takes no new
 // one and exits 0; a second signal stops it at once.
 // External flow solvers (docs/external_solvers.md) run on rank 0 only, as
 // commands that start their own (parallel) jobs.
+#include "worker/worker_main.h"
+
 #include <mpi.h>
 #include <signal.h>
 #include <unistd.h>
@@ -23,6 +23,7 @@
 #include <string>
 #include <thread>
 
+#include "absl/strings/str_join.h"
 #include "core/model_catalogue.h"
 #include "proto/build_info.h"
 #include "proto/channel_security.h"
@@ -33,16 +34,18 @@
 #include "worker/external_solver.h"
 #include "worker/mpi_channel.h"
 
+namespace rotortrim::worker {
 namespace {
 // Ranks 1..K-1: one assignment as rank 0 broadcast it. Rank 0 serialized the
 // bytes from a valid message, so every rank parses them.
-void RunCommand(const std::string& command, const rotortrim::aero::Partition& partition) {
+void RunCommand(const ModelRegistry& models, const std::string& command,
+                const rotortrim::aero::Partition& partition) {
   rotortrim::v1::Assignment assignment;
-  if (assignment.ParseFromString(command)) (void)rotortrim::worker::Evaluate(assignment, partition);
+  if (assignment.ParseFromString(command)) (void)Evaluate(models, assignment, partition);
 }
 }  // namespace
 
-int main(int argc, char** argv) {
+int WorkerMain(int argc, char** argv, const ModelRegistry& models) {
   // Block termination signals in every thread; a dedicated thread on rank 0
   // turns them into a drain (the first) or a stop (the second), then an
   // orderly stop broadcast to all ranks.
@@ -65,7 +68,8 @@ int main(int argc, char** argv) {
   }
   rotortrim::worker::MpiChannel mpi;
 
-  CLI::App app{"trim-worker: rotortrim solver worker (run under mpirun)"};
+  CLI::App app{"trim-worker: rotortrim solver worker (run under mpirun); models: " +
+               absl::StrJoin(models.Names(), ", ")};
   app.set_version_flag("--version", std::string("trim-worker ") + rotortrim::BuildId());
   // Every flag may come from a TOML file; flags on the command line win.
   app.set_config("--config", "", "read flags from FILE (TOML: coordinator = \"head:50051\")");
@@ -165,9 +169,9 @@ int main(int argc, char** argv) {
     rotortrim::worker::SessionOptions o;
     o.coordinator = coordinator;
     o.name = name;
-    o.models = {"actuator", "unsteady", "analytic"};
+    o.models = models.Names();
     for (const std::string& model : o.models) {
-      o.model_revisions[model] = rotortrim::core::BuiltinModelRevision(model);
+      o.model_revisions[model] = (*models.Find(model))->revision();
     }
     for (const auto& solver : external.solvers) {
       o.models.push_back(rotortrim::convert::ExternalModelName(solver.name));
@@ -212,13 +216,13 @@ int main(int argc, char** argv) {
     // Each assignment: broadcast to the other ranks (which parse these bytes,
     // serialized from a valid message) and computed by all.
     const grpc::Status refused = session.Serve([&](const rotortrim::v1::Assignment& a) {
-      if (a.layer().model() == "external") {
+      if (rotortrim::core::ModelFromName(a.layer().model()) == rotortrim::core::Model::kExternal) {
         // The command is the parallel job; the other ranks stay idle.
         return rotortrim::worker::EvaluateExternal(a, external,
                                                    [&] { return session.IsCancelled(a); });
       }
       if (mpi.size() > 1) mpi.Broadcast(a.SerializeAsString());
-      return rotortrim::worker::Evaluate(a, partition, [&] { return session.IsCancelled(a); });
+      return Evaluate(models, a, partition, [&] { return session.IsCancelled(a); });
     });
     mpi.Broadcast(std::nullopt);  // the other ranks stop
     // The signal thread may still be in sigwait if the stop came otherwise.
@@ -235,9 +239,11 @@ int main(int argc, char** argv) {
     while (true) {
       const std::optional<std::string> command = mpi.Broadcast(std::nullopt);
       if (!command) break;
-      RunCommand(*command, partition);
+      RunCommand(models, *command, partition);
     }
   }
   MPI_Finalize();
   return 0;
 }
+
+}  // namespace rotortrim::worker

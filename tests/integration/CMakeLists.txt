@@ -14,10 +14,11 @@ add_executable(fault_test fault_test.cc)
 target_include_directories(fault_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(fault_test PRIVATE rotortrim_proto gRPC::grpc++ SQLite::SQLite3
   GTest::gtest_main)
+# Its workers are the test workers (the analytic model, worker/testing).
 target_compile_definitions(fault_test PRIVATE TRIMD_PATH="$<TARGET_FILE:trimd>"
-  WORKER_PATH="$<TARGET_FILE:trim-worker>" TRIMCTL_PATH="$<TARGET_FILE:trimctl>"
-  TRIM_EVAL_PATH="$<TARGET_FILE:trim-eval>")
-add_dependencies(fault_test trimd trim-worker trimctl trim-eval)
+  WORKER_TEST_PATH="$<TARGET_FILE:trim-worker-test>" TRIMCTL_PATH="$<TARGET_FILE:trimctl>"
+  TRIM_EVAL_TEST_PATH="$<TARGET_FILE:trim-eval-test>")
+add_dependencies(fault_test trimd trim-worker-test trimctl trim-eval-test)
 gtest_discover_tests(fault_test PROPERTIES LABELS service TIMEOUT 120)
 
 # The shipped two-layer cases (5.21, the tilt rotor 5.31, Caradonna & Tung), in
@@ -91,6 +92,6 @@ target_include_directories(watch_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(watch_test PRIVATE rotortrim_proto gRPC::grpc++
   nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(watch_test PRIVATE TRIMCTL_PATH="$<TARGET_FILE:trimctl>"
-  TRIMD_PATH="$<TARGET_FILE:trimd>")
-add_dependencies(watch_test trimd trimctl trim-worker)
+  TRIMD_PATH="$<TARGET_FILE:trimd>" WORKER_TEST_PATH="$<TARGET_FILE:trim-worker-test>")
+add_dependencies(watch_test trimd trimctl trim-worker-test)
 gtest_discover_tests(watch_test PROPERTIES LABELS service TIMEOUT 300)

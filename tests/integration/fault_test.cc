@@ -39,7 +39,8 @@ namespace rotortrim::testing {
 namespace {
 
 const std::string kTrimd = TrimdUnderTest(TRIMD_PATH);
-const std::string kWorker = WORKER_PATH;
+// trim-worker with the analytic test model, which these tests run.
+const std::string kWorker = WORKER_TEST_PATH;
 const std::string kTrimctl = TRIMCTL_PATH;
 
 // Three free controls, three targets, the analytic test model (with an
@@ -79,13 +80,14 @@ class FaultTest : public ::testing::Test {
     std::filesystem::remove_all(dir_);
   }  // An external solver behind a gate the test opens: each run it starts
   // appends its evaluation id to runs.log, waits for the file `gate`, runs
-  // trim-eval and appends the id to finished.log.
+  // trim-eval-test (trim-eval with the analytic model) and appends the id to
+  // finished.log.
   void WriteSolver() {
     const std::string path = dir_ + "/solver.sh";
     std::ofstream(path) << "#!/bin/sh\n"
                         << "echo \"$ROTORTRIM_EVALUATION_ID\" >> " << dir_ << "/runs.log\n"
                         << "while [ ! -e " << dir_ << "/gate ]; do sleep 0.05; done\n"
-                        << TRIM_EVAL_PATH << " || exit $?\n"
+                        << TRIM_EVAL_TEST_PATH << " || exit $?\n"
                         << "echo \"$ROTORTRIM_EVALUATION_ID\" >> " << dir_ << "/finished.log\n";
     std::filesystem::permissions(path, std::filesystem::perms::owner_all);
   }

@@ -1057,7 +1057,8 @@ TEST_F(ServiceTest, ExternalLayerWaitsVisiblyForAWorkerWithItsSolver) {
   for (const auto& row : w) {
     if (row["name"] != "with-bemt") continue;
     found = true;
-    EXPECT_EQ(row["models"], nlohmann::json::parse(R"(["actuator", "unsteady", "analytic",
+    // trim-worker offers the built-in models (not the analytic test model).
+    EXPECT_EQ(row["models"], nlohmann::json::parse(R"(["actuator", "unsteady",
                                                        "external:spare", "external:bemt"])"));
     EXPECT_EQ(row["refused_models"], nlohmann::json::array());
     // The worker's hello carries the build id every binary prints.

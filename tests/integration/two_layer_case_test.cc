@@ -19,6 +19,7 @@
 #include "proto/convert/case_convert.h"
 #include "server/trim/trim_runner.h"
 #include "worker/evaluate.h"
+#include "worker/models/builtin_models.h"
 
 namespace rotortrim {
 namespace {
@@ -43,6 +44,8 @@ Trimmed TrimShipped(const std::string& jacobian,
   absl::StatusOr<convert::ValidatedRequest> valid = convert::ValidateRequest(request);
   EXPECT_TRUE(valid.ok()) << valid.status();
 
+  worker::ModelRegistry models;  // trim-worker's
+  EXPECT_TRUE(worker::RegisterBuiltinModels(models).ok());
   auto evaluate_point = [&](int layer, const trim::PointRequest& p) -> v1::EvaluationResult {
     v1::Assignment a;
     a.set_evaluation_id("test");
@@ -56,7 +59,7 @@ Trimmed TrimShipped(const std::string& jacobian,
         cv->set_value_deg(p.slots_rad[r * trim::kVarsPerRotor + v] * kRadToDeg);
       }
     }
-    return worker::Evaluate(a, aero::Partition{});
+    return worker::Evaluate(models, a, aero::Partition{});
   };
   trim::LayerEvaluator evaluate = [&](int layer, int, const std::vector<trim::PointRequest>& batch)
       -> absl::StatusOr<std::vector<trim::PointLoads>> {

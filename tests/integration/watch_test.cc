@@ -23,6 +23,7 @@ namespace {
 
 const std::string kTrimctl = TRIMCTL_PATH;
 const std::string kTrimd = TRIMD_PATH;
+const std::string kWorkerTest = WORKER_TEST_PATH;  // offers the analytic model
 
 class WatchTest : public ::testing::Test {
  protected:
@@ -30,9 +31,9 @@ class WatchTest : public ::testing::Test {
     char tmpl[] = "/tmp/rotortrim-watch-it-XXXXXX";
     ASSERT_NE(mkdtemp(tmpl), nullptr);
     dir_ = tmpl;
-    trimd_ = std::make_unique<Process>(std::vector<std::string>{kTrimd, "--listen", "127.0.0.1:0",
-                                                                "--store", dir_ + "/store.sqlite",
-                                                                "--local-workers", "1"});
+    trimd_ = std::make_unique<Process>(std::vector<std::string>{
+        kTrimd, "--listen", "127.0.0.1:0", "--store", dir_ + "/store.sqlite", "--local-workers",
+        "1", "--worker-binary", kWorkerTest});
     bool ok = false;
     addr_ = trimd_->ReadUntil("trimd listening on ", &ok);
     ASSERT_TRUE(ok) << "trimd did not become ready";

@@ -1,6 +1,7 @@
 set_property(DIRECTORY PROPERTY LABELS unit)
 add_executable(worker_evaluate_test evaluate_test.cc)
-target_link_libraries(worker_evaluate_test PRIVATE rotortrim_worker GTest::gmock GTest::gtest_main)
+target_link_libraries(worker_evaluate_test PRIVATE rotortrim_worker rotortrim_analytic_test_model
+  GTest::gmock GTest::gtest_main)
 add_test(NAME worker_evaluate_test COMMAND worker_evaluate_test)
 
 add_executable(external_solver_test external_solver_test.cc)

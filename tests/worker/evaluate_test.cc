@@ -9,12 +9,25 @@
 
 #include "absl/strings/str_cat.h"
 #include "proto/convert/case_convert.h"
-#include "worker/aero/analytic_model.h"
+#include "worker/models/builtin_models.h"
+#include "worker/testing/analytic_model.h"
+#include "worker/testing/analytic_test_model.h"
 
 namespace rotortrim::worker {
 namespace {
 
 using ::testing::HasSubstr;
+
+// What trim-worker-test offers: the built-in models and the analytic one.
+const ModelRegistry& TestModels() {
+  static const ModelRegistry* const models = [] {
+    auto* m = new ModelRegistry;
+    EXPECT_TRUE(RegisterBuiltinModels(*m).ok());
+    EXPECT_TRUE(RegisterAnalyticTestModel(*m).ok());
+    return m;
+  }();
+  return *models;
+}
 
 v1::Rotor MakeRotor(const std::string& name, double hub_y, v1::Rotation rotation) {
   v1::Rotor r;
@@ -60,7 +73,7 @@ v1::Assignment MakeAssignment(const std::string& model, double advance_ratio) {
 
 TEST(Evaluate, AnalyticReturnsEachRotorsShare) {
   const v1::Assignment a = MakeAssignment("analytic", 0.2);
-  const v1::EvaluationResult r = Evaluate(a, aero::Partition{});
+  const v1::EvaluationResult r = Evaluate(TestModels(), a, aero::Partition{});
   ASSERT_TRUE(r.ok()) << r.error();
   EXPECT_EQ(r.evaluation_id(), "job-00001");
   ASSERT_EQ(r.rotor_loads_size(), 2);
@@ -89,7 +102,7 @@ TEST(Evaluate, ActuatorFillsPerRotorLoadsAndCoefficients) {
   v1::Assignment a = MakeAssignment("actuator", 0.15);
   a.mutable_layer()->set_radial(20);
   a.mutable_layer()->set_azimuthal(36);
-  const v1::EvaluationResult r = Evaluate(a, aero::Partition{});
+  const v1::EvaluationResult r = Evaluate(TestModels(), a, aero::Partition{});
   ASSERT_TRUE(r.ok()) << r.error();
   ASSERT_EQ(r.rotor_loads_size(), 2);
   const auto total = convert::LoadsFromProto(r.loads());
@@ -128,7 +141,7 @@ TEST(Evaluate, ActuatorInterferenceAndWakeSettingsReachTheModel) {
         c.set_value_deg(0.0);
       }
     }
-    const v1::EvaluationResult r = Evaluate(a, aero::Partition{});
+    const v1::EvaluationResult r = Evaluate(TestModels(), a, aero::Partition{});
     EXPECT_TRUE(r.ok()) << r.error();
     return std::pair{r.rotor_loads(1).ct(), r.rotor_loads(0).ct()};
   };
@@ -159,10 +172,10 @@ v1::Assignment SingleRotor(double advance_ratio) {
 // reported per rotor and the thrust drops; without it B is 1.
 TEST(Evaluate, ActuatorTipLossReachesTheModelAndIsReported) {
   v1::Assignment a = SingleRotor(0.2);
-  const v1::EvaluationResult plain = Evaluate(a, aero::Partition{});
+  const v1::EvaluationResult plain = Evaluate(TestModels(), a, aero::Partition{});
   ASSERT_TRUE(plain.ok()) << plain.error();
   a.mutable_layer()->set_tip_loss("prandtl");
-  const v1::EvaluationResult tip = Evaluate(a, aero::Partition{});
+  const v1::EvaluationResult tip = Evaluate(TestModels(), a, aero::Partition{});
   ASSERT_TRUE(tip.ok()) << tip.error();
   EXPECT_EQ(plain.rotor_loads(0).tip_loss_factor(), 1.0);
   const double ct = tip.rotor_loads(0).ct();
@@ -172,7 +185,7 @@ TEST(Evaluate, ActuatorTipLossReachesTheModelAndIsReported) {
 }
 
 TEST(Evaluate, ActuatorPowerAndFigureOfMeritInHover) {
-  const v1::EvaluationResult r = Evaluate(SingleRotor(0.0), aero::Partition{});
+  const v1::EvaluationResult r = Evaluate(TestModels(), SingleRotor(0.0), aero::Partition{});
   ASSERT_TRUE(r.ok()) << r.error();
   ASSERT_EQ(r.rotor_loads_size(), 1);
   const v1::RotorLoads& rl = r.rotor_loads(0);
@@ -195,7 +208,7 @@ TEST(Evaluate, ActuatorFlappingOfAnArticulatedRotorInDegrees) {
   rotor->set_flap(v1::FLAP_MODEL_ARTICULATED);
   rotor->set_hinge_offset(0.05);
   rotor->set_lock_number(6.0);
-  const v1::EvaluationResult r = Evaluate(a, aero::Partition{});
+  const v1::EvaluationResult r = Evaluate(TestModels(), a, aero::Partition{});
   ASSERT_TRUE(r.ok()) << r.error();
   const v1::RotorLoads& rl = r.rotor_loads(0);
   // Coning of a few degrees for a lifting rotor, and a first-harmonic
@@ -210,7 +223,7 @@ TEST(Evaluate, ActuatorFlappingOfAnArticulatedRotorInDegrees) {
 TEST(Evaluate, ActuatorSectionalLoadsOnTheGridWhenAsked) {
   v1::Assignment a = SingleRotor(0.0);
   a.mutable_layer()->set_sectional_loads(true);
-  const v1::EvaluationResult r = Evaluate(a, aero::Partition{});
+  const v1::EvaluationResult r = Evaluate(TestModels(), a, aero::Partition{});
   ASSERT_TRUE(r.ok()) << r.error();
   const v1::RotorLoads& rl = r.rotor_loads(0);
   ASSERT_TRUE(rl.has_sectional());
@@ -240,12 +253,12 @@ TEST(Evaluate, ActuatorSectionalLoadsOnTheGridWhenAsked) {
 TEST(Evaluate, BadAssignmentNamesTheField) {
   v1::Assignment a = MakeAssignment("analytic", 0.2);
   a.mutable_controls(3)->set_name("upper.theta9");
-  v1::EvaluationResult r = Evaluate(a, aero::Partition{});
+  v1::EvaluationResult r = Evaluate(TestModels(), a, aero::Partition{});
   EXPECT_FALSE(r.ok());
   EXPECT_THAT(r.error(), HasSubstr("controls[3].name"));
 
   a = MakeAssignment("vortex", 0.2);
-  r = Evaluate(a, aero::Partition{});
+  r = Evaluate(TestModels(), a, aero::Partition{});
   EXPECT_FALSE(r.ok());
   EXPECT_THAT(r.error(), HasSubstr("layer.model: unknown model 'vortex'"));
 }

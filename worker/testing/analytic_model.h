@@ -1,6 +1,7 @@
-// A cheap, smooth analytic stand-in for an aerodynamic model, offered by
-// workers as model "analytic" for tests and throughput benchmarks only (it
-// has no physics). Per rotor, with controls in radians:
+// A cheap, smooth analytic stand-in for an aerodynamic model, offered as
+// model "analytic" by the test workers only (trim-worker-test, trim-eval-test;
+// analytic_test_model.h), for tests and throughput benchmarks (it has no
+// physics). Per rotor, with controls in radians:
 //   CFY = 0.06 (theta0 + 0.5 theta0^2) cos(shaft)
 //   CFZ = -0.06 theta0 sin(shaft)
 //   CFX = 0.002 theta1s
