@@ -6,10 +6,12 @@
 #include <ctime>
 #include <iostream>
 #include <numbers>
+#include <optional>
 #include <random>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/model_catalogue.h"
 #include "proto/convert/case_convert.h"
 #include "server/log/event_log.h"
 #include "server/metrics/metrics.h"
@@ -726,11 +728,15 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
       je.set_iteration(e->iteration());
       const std::string solver = e->settings().external().solver();
       const std::string refused = pool_->RefusedOffer(task.model);
+      const std::optional<core::Model> model = core::ModelFromName(e->settings().model());
       je.set_message(absl::StrCat(
           "no connected worker offers model '", task.model, "'; its evaluations wait for one",
           e->settings().model() == "external"
               ? absl::StrCat(" (trim-worker --external ", solver, "=COMMAND)")
               : std::string(),
+          model && core::Info(*model).test_only
+              ? " (a test model: trim-worker-test offers it, docs/analytic_model.md)"
+              : "",
           refused.empty() ? "" : absl::StrCat(" (", refused, ": update that worker)")));
       Publish(*state, std::move(je));
     }

@@ -5,8 +5,9 @@ target_link_libraries(service_test PRIVATE rotortrim_proto gRPC::grpc++ SQLite::
   nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(service_test PRIVATE TRIMD_PATH="$<TARGET_FILE:trimd>"
   TRIMCTL_PATH="$<TARGET_FILE:trimctl>" TRIM_EVAL_PATH="$<TARGET_FILE:trim-eval>"
-  WORKER_PATH="$<TARGET_FILE:trim-worker>" ROTORTRIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(service_test trimd trimctl trim-worker trim-eval)
+  WORKER_PATH="$<TARGET_FILE:trim-worker>" WORKER_TEST_PATH="$<TARGET_FILE:trim-worker-test>"
+  ROTORTRIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(service_test trimd trimctl trim-worker trim-worker-test trim-eval)
 include(GoogleTest)
 gtest_discover_tests(service_test PROPERTIES LABELS service TIMEOUT 300)
 

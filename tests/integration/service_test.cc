@@ -1021,6 +1021,50 @@ TEST_F(ServiceTest, NonUtf8CasePathIsRefusedWithExitTwo) {
   EXPECT_EQ(submit.exit_code, 2) << submit.output;
 }
 
+// The analytic test model is in no production binary: trimd accepts an
+// analytic layer (the catalogue knows the model), trim-worker does not offer
+// it, so the job says which worker does and waits; a trim-worker-test runs it.
+TEST_F(ServiceTest, AnAnalyticLayerWaitsForATestWorker) {
+  std::string text = kForwardCase;
+  const std::string layer =
+      "  - {model: actuator, inflow: uniform, radial: 24, azimuthal: 36, jacobian_step: 0.1, "
+      "max_iterations: 20}\n";
+  text.replace(text.find(layer), layer.size(),
+               "  - {model: analytic, jacobian_step: 0.1, max_iterations: 20}\n");
+  const std::string path = dir_ + "/analytic.yaml";
+  std::ofstream(path) << text;
+  const std::string addr = StartTrimd(1);  // a trim-worker
+  RunResult submit = RunCommand({kTrimctl, "--server", addr, "submit", path});
+  ASSERT_EQ(submit.exit_code, 0) << submit.output;
+  const std::string id = Trim(submit.output);
+  Process watch({kTrimctl, "--server", addr, "watch", id}, true);
+  bool ok = false;
+  const std::string waiting = watch.ReadUntil("waiting: ", &ok);
+  ASSERT_TRUE(ok) << watch.ReadAll();
+  EXPECT_EQ(waiting,
+            "no connected worker offers model 'analytic'; its evaluations wait for one (a test "
+            "model: trim-worker-test offers it, docs/analytic_model.md)");
+  Process worker({"/usr/bin/mpirun", "--oversubscribe", "--bind-to", "none", "--mca",
+                  "btl_vader_single_copy_mechanism", "none", "-np", "1", WORKER_TEST_PATH,
+                  "--coordinator", addr, "--name", "test-worker", "--exit-on-disconnect"});
+  const std::string rest = watch.ReadAll();
+  EXPECT_EQ(watch.Wait(), 0) << rest;
+  EXPECT_NE(rest.find("converged"), std::string::npos) << rest;
+  RunResult evals =
+      RunCommand({kTrimctl, "--server", addr, "evals", "--job", id, "--format", "json"});
+  ASSERT_EQ(evals.exit_code, 0) << evals.output;
+  const auto rows = nlohmann::json::parse(evals.output);
+  ASSERT_FALSE(rows.empty()) << evals.output;
+  for (const auto& row : rows) EXPECT_EQ(row["worker"], "test-worker") << row;
+  RunResult workers = RunCommand({kTrimctl, "--server", addr, "workers", "--format", "json"});
+  for (const auto& row : nlohmann::json::parse(workers.output)) {
+    EXPECT_EQ(row["models"], row["name"] == "test-worker"
+                                 ? nlohmann::json::parse(R"(["actuator", "unsteady", "analytic"])")
+                                 : nlohmann::json::parse(R"(["actuator", "unsteady"])"))
+        << row;
+  }
+}
+
 // A job whose external solver no connected worker has says so to its
 // watchers, waits, and runs when a worker with that solver connects.
 TEST_F(ServiceTest, ExternalLayerWaitsVisiblyForAWorkerWithItsSolver) {
