@@ -612,43 +612,23 @@ void JobManager::Evaluate(const std::shared_ptr<JobState>& state, std::shared_pt
     {
       core::MutexLock lock(&inflight_mu_);
       if (auto it = recent_.find(e->content_key()); it != recent_.end()) {
-        v1::Evaluation src;
-        src.set_id(it->second.source_id);
-        *src.mutable_loads() = it->second.result.loads();
-        *src.mutable_rotor_loads() = it->second.result.rotor_loads();
-        if (it->second.result.has_unsteady())
-          *src.mutable_unsteady() = it->second.result.unsteady();
-        src.set_compute_seconds(it->second.result.compute_seconds());
-        src.set_worker(it->second.worker);
-        src.set_worker_credential(it->second.worker_credential);
-        src.set_build_id(it->second.build_id);
-        found = std::move(src);
+        found = FromRecent(it->second);
       }
     }
     if (!found) {
       if (auto hit = store_->FindReusable(e->content_key()); hit.ok()) found = std::move(*hit);
     }
     if (found) {
-      const v1::Evaluation& src = *found;
-      e->set_status(v1::EVALUATION_STATUS_DONE);
-      e->set_cache_hit(true);
-      e->set_source_evaluation_id(src.id());
-      *e->mutable_loads() = src.loads();
-      *e->mutable_rotor_loads() = src.rotor_loads();
-      if (src.has_unsteady()) *e->mutable_unsteady() = src.unsteady();
-      e->set_worker(src.worker());
-      e->set_worker_credential(src.worker_credential());
-      e->set_build_id(src.build_id());
-      e->set_dispatched_unix_us(NowUs());
-      e->set_finished_unix_us(e->dispatched_unix_us());
-      Checked(store_->RecordDispatched(*e), "evaluation " + e->id());
-      Checked(store_->RecordFinished(*e), "evaluation " + e->id());
-      Finished(state, *e, true);
-      done(ResultFromRow(src));
+      Reuse(state, e, *found, done);
       return;
     }
   }
-  // 3. The same evaluation in flight for another point or job: join it.
+  // 3. The same evaluation in flight for another point or job: join it. If
+  // it finished since the lookups above, its result is taken instead: from
+  // recent_, checked under the same lock as inflight_ (a leader moves its
+  // result from one to the other in one step), or, when that entry was
+  // already dropped because its row is committed, from the store.
+  std::optional<v1::Evaluation> finished_meanwhile;
   {
     core::MutexLock lock(&inflight_mu_);
     auto it = reuse ? inflight_.find(e->content_key()) : inflight_.end();
@@ -676,9 +656,68 @@ void JobManager::Evaluate(const std::shared_ptr<JobState>& state, std::shared_pt
       });
       return;
     }
-    if (reuse) inflight_[e->content_key()];  // this point leads
+    if (reuse) {
+      if (auto r = recent_.find(e->content_key()); r != recent_.end()) {
+        finished_meanwhile = FromRecent(r->second);
+      } else {
+        inflight_[e->content_key()];  // this point leads
+      }
+    }
+  }
+  std::vector<Waiter> joined;
+  if (reuse && !finished_meanwhile) {
+    if (auto hit = store_->FindReusable(e->content_key()); hit.ok() && hit->has_value()) {
+      // It was committed (and left recent_) between the lookups: no need to
+      // lead after all; points that joined this one meanwhile get it too.
+      finished_meanwhile = std::move(**hit);
+      core::MutexLock lock(&inflight_mu_);
+      if (auto it = inflight_.find(e->content_key()); it != inflight_.end()) {
+        joined = std::move(it->second);
+        inflight_.erase(it);
+      }
+    }
+  }
+  if (finished_meanwhile) {
+    const absl::StatusOr<v1::EvaluationResult> result = ResultFromRow(*finished_meanwhile);
+    const std::string source = finished_meanwhile->id();
+    Reuse(state, e, *finished_meanwhile, done);
+    for (Waiter& w : joined) w(result, source);
+    return;
   }
   Dispatch(state, e, std::move(done));
+}
+
+v1::Evaluation JobManager::FromRecent(const Recent& r) {
+  v1::Evaluation src;
+  src.set_id(r.source_id);
+  *src.mutable_loads() = r.result.loads();
+  *src.mutable_rotor_loads() = r.result.rotor_loads();
+  if (r.result.has_unsteady()) *src.mutable_unsteady() = r.result.unsteady();
+  src.set_compute_seconds(r.result.compute_seconds());
+  src.set_worker(r.worker);
+  src.set_worker_credential(r.worker_credential);
+  src.set_build_id(r.build_id);
+  return src;
+}
+
+void JobManager::Reuse(const std::shared_ptr<JobState>& state,
+                       const std::shared_ptr<v1::Evaluation>& e, const v1::Evaluation& src,
+                       const Completion& done) {
+  e->set_status(v1::EVALUATION_STATUS_DONE);
+  e->set_cache_hit(true);
+  e->set_source_evaluation_id(src.id());
+  *e->mutable_loads() = src.loads();
+  *e->mutable_rotor_loads() = src.rotor_loads();
+  if (src.has_unsteady()) *e->mutable_unsteady() = src.unsteady();
+  e->set_worker(src.worker());
+  e->set_worker_credential(src.worker_credential());
+  e->set_build_id(src.build_id());
+  e->set_dispatched_unix_us(NowUs());
+  e->set_finished_unix_us(e->dispatched_unix_us());
+  Checked(store_->RecordDispatched(*e), "evaluation " + e->id());
+  Checked(store_->RecordFinished(*e), "evaluation " + e->id());
+  Finished(state, *e, true);
+  done(ResultFromRow(src));
 }
 
 void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_ptr<v1::Evaluation> e,

@@ -111,6 +111,9 @@ class JobManager {
                 Completion done);
   void Dispatch(const std::shared_ptr<JobState>& state, std::shared_ptr<v1::Evaluation> e,
                 Completion done);
+  // `e` is served by the finished evaluation `src` (a cache hit).
+  void Reuse(const std::shared_ptr<JobState>& state, const std::shared_ptr<v1::Evaluation>& e,
+             const v1::Evaluation& src, const Completion& done);
   void Finished(const std::shared_ptr<JobState>& state, v1::Evaluation& e, bool cache_hit);
   void Run(std::shared_ptr<JobState> state);
   // A runner thread: takes queued jobs and runs them until Shutdown.
@@ -146,6 +149,8 @@ class JobManager {
     std::string worker, worker_credential, build_id;  // who computed it
   };
   std::map<std::string, Recent> recent_ ABSL_GUARDED_BY(inflight_mu_);
+  // A recent_ entry as the evaluation row it stands for.
+  static v1::Evaluation FromRecent(const Recent& r);
 };
 
 }  // namespace rotortrim::server

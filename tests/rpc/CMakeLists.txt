@@ -7,3 +7,8 @@ add_executable(event_log_test event_log_test.cc)
 target_link_libraries(event_log_test PRIVATE rotortrim_log nlohmann_json::nlohmann_json
   GTest::gtest_main)
 add_test(NAME event_log_test COMMAND event_log_test)
+
+# The job manager with a real store and pool and in-process scripted workers.
+add_executable(job_manager_test job_manager_test.cc)
+target_link_libraries(job_manager_test PRIVATE rotortrim_rpc GTest::gtest_main)
+add_test(NAME job_manager_test COMMAND job_manager_test)
