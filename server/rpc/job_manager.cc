@@ -141,7 +141,7 @@ void JobManager::RunnerLoop() {
     ++running_;
     mu_.Unlock();
     Run(state);
-    const std::string id = state->job.id();  // constant once started
+    const std::string id = state->id();
     pool_->ForgetJob(id);
     state.reset();
     mu_.Lock();
@@ -172,7 +172,7 @@ absl::StatusOr<std::string> JobManager::Submit(const v1::TrimRequest& request,
   // Hints only: an unknown job (another store's) gives none, and a failure
   // to read them changes no result.
   if (!request.hint_job_id().empty()) (void)SeedHints(request.hint_job_id(), state.get());
-  v1::Job& job = state->job;
+  v1::Job job;
   // Ids are time-sortable with 32 random bits; a collision with a known job
   // (this trimd's or the store's) draws again.
   do {
@@ -190,6 +190,10 @@ absl::StatusOr<std::string> JobManager::Submit(const v1::TrimRequest& request,
   FillControls(valid->trim, init, job.mutable_controls());
   if (absl::Status s = store_->PutJob(job); !s.ok()) return s;
   const std::string id = job.id();
+  {
+    core::MutexLock lock(&state->mu);
+    state->job = std::move(job);
+  }
   Metrics::Global().Add("rotortrim_jobs_submitted_total", "");
   LogEvent(LogLevel::kInfo, "job_submitted",
            {{"job", id},
@@ -219,6 +223,7 @@ absl::Status JobManager::SeedHints(const std::string& job_id, JobState* state) {
   do {
     absl::StatusOr<store::EvaluationPage> page = store_->QueryEvaluations(filter, 500, token);
     if (!page.ok()) return page.status();
+    core::MutexLock lock(&state->mu);
     for (const v1::Evaluation& e : page->evaluations) AddHint(state, e);
     token = page->next_page_token;
   } while (!token.empty());
@@ -228,7 +233,7 @@ absl::Status JobManager::SeedHints(const std::string& job_id, JobState* state) {
 void JobManager::Start(std::shared_ptr<JobState> state) {
   {
     core::MutexLock lock(&mu_);
-    const std::string id = state->job.id();
+    const std::string id = state->id();
     jobs_[id] = state;
     runnable_.push_back(std::move(state));
   }
@@ -237,7 +242,7 @@ void JobManager::Start(std::shared_ptr<JobState> state) {
 
 absl::StatusOr<v1::Job> JobManager::Get(const std::string& id) {
   if (auto s = Find(id)) {
-    std::lock_guard lock(s->mu);
+    core::MutexLock lock(&s->mu);
     return s->job;
   }
   return store_->GetJob(id);
@@ -252,7 +257,7 @@ absl::StatusOr<v1::Job> JobManager::Cancel(const std::string& id) {
         "job '", id, "' already ended (", convert::JobStatusName(stored->status()), ")"));
   }
   {
-    std::lock_guard lock(s->mu);
+    core::MutexLock lock(&s->mu);
     if (s->finished) {
       return absl::FailedPreconditionError(absl::StrCat(
           "job '", id, "' already ended (", convert::JobStatusName(s->job.status()), ")"));
@@ -274,8 +279,8 @@ absl::StatusOr<v1::Job> JobManager::Cancel(const std::string& id) {
   } else {
     pool_->CancelJob(id);
   }
-  std::unique_lock lock(s->mu);
-  s->cv.wait(lock, [&] { return s->finished; });
+  core::MutexLock lock(&s->mu);
+  s->mu.Wait(s->cv, [&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(s->mu) { return s->finished; });
   return s->job;
 }
 
@@ -420,7 +425,7 @@ absl::Status JobManager::Watch(const std::string& id,
   }
   size_t next;  // into s->events, or into s->summary_events when summary_only
   {
-    std::lock_guard lock(s->mu);
+    core::MutexLock lock(&s->mu);
     v1::JobEvent snap;
     snap.set_kind(v1::JobEvent::KIND_SNAPSHOT);
     snap.set_job_id(id);
@@ -437,7 +442,7 @@ absl::Status JobManager::Watch(const std::string& id,
     bool full;
     ~Leave() {
       if (!full) return;
-      std::lock_guard lock(s->mu);
+      core::MutexLock lock(&s->mu);
       --s->full_watchers;
     }
   } leave{s.get(), !summary_only};
@@ -445,15 +450,17 @@ absl::Status JobManager::Watch(const std::string& id,
     std::vector<v1::JobEvent> batch;
     bool finished;
     {
-      std::unique_lock lock(s->mu);
-      const std::vector<size_t>& index = s->summary_events;
-      auto ready = [&] {
-        return (summary_only ? next < index.size() : next < s->events.size()) || s->finished;
+      core::MutexLock lock(&s->mu);
+      auto ready = [&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(s->mu) {
+        return (summary_only ? next < s->summary_events.size() : next < s->events.size()) ||
+               s->finished;
       };
       // The timeout only bounds how long a departed client keeps a thread.
-      (summary_only ? s->summary_cv : s->cv).wait_for(lock, std::chrono::milliseconds(250), ready);
+      s->mu.WaitFor(summary_only ? s->summary_cv : s->cv, std::chrono::milliseconds(250), ready);
       if (summary_only) {
-        for (; next < index.size(); ++next) batch.push_back(s->events[index[next]]);
+        for (; next < s->summary_events.size(); ++next) {
+          batch.push_back(s->events[s->summary_events[next]]);
+        }
       } else {
         batch.assign(s->events.begin() + next, s->events.end());
         next = s->events.size();
@@ -473,30 +480,33 @@ absl::Status JobManager::ResumeUnfinished() {
   for (const std::string& id : *ids) {
     absl::StatusOr<v1::Job> job = store_->GetJob(id);
     if (!job.ok()) return job.status();
-    auto state = std::make_shared<JobState>();
-    state->job = std::move(*job);
-    state->job.clear_history();
-    state->job.set_status(v1::JOB_STATUS_QUEUED);
-    state->job.set_message("resumed after a trimd restart");
-    state->resumed = true;
+    job->clear_history();
+    job->set_status(v1::JOB_STATUS_QUEUED);
+    job->set_message("resumed after a trimd restart");
     // A job during whose resume trimd died before it made progress may be
     // what kills trimd: after one such retry it fails instead of taking
     // trimd down at every start.
     if (absl::StatusOr<int> resumes = store_->MarkResumed(id); !resumes.ok()) {
       return resumes.status();
     } else if (*resumes > kMaxUncleanResumes) {
-      state->job.set_status(v1::JOB_STATUS_FAILED);
-      state->job.set_message(
+      job->set_status(v1::JOB_STATUS_FAILED);
+      job->set_message(
           "failed: trimd stopped unexpectedly while this job ran and again while it was "
           "resumed, before it made progress (it may be what stops trimd: check its size and "
           "its models' logs); submit it again to retry (its finished evaluations are reused)");
-      state->job.set_finished_unix_us(NowUs());
-      Checked(store_->PutJob(state->job), "job " + id);
+      job->set_finished_unix_us(NowUs());
+      Checked(store_->PutJob(*job), "job " + id);
       Checked(store_->ClearResumed(id), "job " + id);
-      LogEvent(LogLevel::kError, "job_failed_on_resume", {{"job", id}}, state->job.message());
+      LogEvent(LogLevel::kError, "job_failed_on_resume", {{"job", id}}, job->message());
       continue;
     }
-    if (const std::string& hint = state->job.request().hint_job_id(); !hint.empty()) {
+    auto state = std::make_shared<JobState>();
+    {
+      core::MutexLock lock(&state->mu);
+      state->job = std::move(*job);
+    }
+    state->resumed = true;
+    if (const std::string& hint = state->request().hint_job_id(); !hint.empty()) {
       (void)SeedHints(hint, state.get());  // hints only: a failure changes no result
     }
     // The job is run again from its start: it asks for the same evaluations
@@ -526,7 +536,7 @@ void JobManager::Shutdown() {
       // A clean stop: the next trimd's resume of this job is no crash retry.
       if (s->resumed) Checked(store_->ClearResumed(id), "job " + id);
       // Jobs that never ran: wake anyone waiting for their end.
-      std::lock_guard job_lock(s->mu);
+      core::MutexLock job_lock(&s->mu);
       s->finished = true;
       s->cv.notify_all();
       s->summary_cv.notify_all();
@@ -542,7 +552,7 @@ void JobManager::WaitForStore(JobState& s) {
   absl::Status w = store_->WriteError();
   if (w.ok()) return;
   {
-    std::lock_guard lock(s.mu);
+    core::MutexLock lock(&s.mu);
     s.job.set_message(absl::StrCat("paused: ", w.message()));
     v1::JobEvent je;
     je.set_kind(v1::JobEvent::KIND_WAITING);
@@ -552,7 +562,7 @@ void JobManager::WaitForStore(JobState& s) {
   const absl::Status still =
       store_->WaitUntilWritable([&] { return shutdown_.load() || s.cancel.load(); });
   if (!still.ok()) return;  // stopping: the caller sees the cancel or shutdown
-  std::lock_guard lock(s.mu);
+  core::MutexLock lock(&s.mu);
   s.job.set_message("running");
   v1::JobEvent je;
   je.set_kind(v1::JobEvent::KIND_WAITING);
@@ -566,7 +576,7 @@ void JobManager::Checked(const absl::Status& s, const std::string& what) {
 
 void JobManager::Finished(const std::shared_ptr<JobState>& state, v1::Evaluation& e,
                           bool cache_hit) {
-  std::lock_guard lock(state->mu);
+  core::MutexLock lock(&state->mu);
   ++state->done;
   if (cache_hit) ++state->cache_hits;
   double& longest = state->longest_compute_s[e.layer()];
@@ -582,7 +592,7 @@ void JobManager::Finished(const std::shared_ptr<JobState>& state, v1::Evaluation
 
 void JobManager::Evaluate(const std::shared_ptr<JobState>& state, std::shared_ptr<v1::Evaluation> e,
                           Completion done) {
-  const bool reuse = !state->job.request().no_reuse();
+  const bool reuse = !state->request().no_reuse();
   // 1. Replay after a restart: this job's own row with this id, finished.
   if (auto row = state->resumed ? store_->GetEvaluation(e->id())
                                 : absl::StatusOr<std::optional<v1::Evaluation>>(std::nullopt);
@@ -722,7 +732,7 @@ void JobManager::Reuse(const std::shared_ptr<JobState>& state,
 
 void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_ptr<v1::Evaluation> e,
                           Completion done) {
-  const bool leads = !state->job.request().no_reuse();
+  const bool leads = !state->request().no_reuse();
   // A dispatch of the trimd that died keeps its row (RUNNING, its worker and
   // attempt) while it waits for that worker: a second restart finds it too.
   const bool reattach = e->status() == v1::EVALUATION_STATUS_RUNNING && e->attempts() > 0;
@@ -731,7 +741,7 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
     Checked(store_->RecordDispatched(*e), "evaluation " + e->id());
   }
   {
-    std::lock_guard lock(state->mu);
+    core::MutexLock lock(&state->mu);
     ++state->in_flight;
   }
   EvalTask task;
@@ -739,7 +749,7 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
   task.model = e->model();
   task.prior_attempts = e->attempts();
   {
-    std::lock_guard lock(state->mu);
+    core::MutexLock lock(&state->mu);
     if (auto it = state->longest_compute_s.find(e->layer()); it != state->longest_compute_s.end()) {
       task.expected_seconds = it->second;
     }
@@ -753,12 +763,12 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
       static_cast<int64_t>(convert::DeadlineSeconds(e->settings()) * 1000));
   v1::Assignment& a = task.assignment;
   a.set_evaluation_id(e->id());
-  *a.mutable_case_() = state->job.request().case_();
+  *a.mutable_case_() = state->request().case_();
   *a.mutable_layer() = e->settings();
   *a.mutable_controls() = e->controls();
   a.set_content_key(e->content_key());
   if (e->settings().model() == "external") {
-    std::lock_guard lock(state->mu);
+    core::MutexLock lock(&state->mu);
     double distance_deg = 0;
     if (const JobState::Done* n = Nearest(state->finished_evaluations, *e, &distance_deg)) {
       v1::ExternalNearest* out = a.mutable_nearest();
@@ -768,7 +778,7 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
     }
   }
   if (!reattach && !pool_->OffersModel(task.model)) {
-    std::lock_guard lock(state->mu);
+    core::MutexLock lock(&state->mu);
     if (state->waiting_noticed.insert(task.model).second) {
       v1::JobEvent je;
       je.set_kind(v1::JobEvent::KIND_WAITING);
@@ -800,7 +810,7 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
     e->set_attempts(attempt);
     if (!reattached) e->set_dispatched_unix_us(NowUs());
     Checked(store_->RecordDispatched(*e), "evaluation " + e->id());
-    std::lock_guard lock(state->mu);
+    core::MutexLock lock(&state->mu);
     v1::JobEvent je;
     je.set_kind(v1::JobEvent::KIND_EVALUATION_DISPATCHED);
     je.set_layer(e->layer());
@@ -830,7 +840,7 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
       // Stopped with trimd: the row stays as it is (RUNNING on its worker,
       // or QUEUED) for the next trimd to reattach or dispatch.
       {
-        std::lock_guard lock(state->mu);
+        core::MutexLock lock(&state->mu);
         --state->in_flight;
       }
       std::vector<Waiter> waiters;
@@ -865,16 +875,16 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
     }
     Checked(store_->RecordFinished(*e), "evaluation " + e->id());
     {
-      std::lock_guard lock(state->mu);
+      core::MutexLock lock(&state->mu);
       --state->in_flight;
     }
     if (r.ok()) {
       if (state->resumed && !state->progressed.exchange(true)) {
-        Checked(store_->ClearResumed(state->job.id()), "job " + state->job.id());
+        Checked(store_->ClearResumed(state->id()), "job " + state->id());
       }
       Finished(state, *e, false);
     } else {
-      std::lock_guard lock(state->mu);
+      core::MutexLock lock(&state->mu);
       v1::JobEvent je;
       je.set_kind(v1::JobEvent::KIND_EVALUATION_FINISHED);
       *je.mutable_evaluation() = *e;
@@ -909,14 +919,14 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
 
 void JobManager::Run(std::shared_ptr<JobState> state) {
   JobState& s = *state;
-  const v1::TrimRequest request = s.job.request();
-  const std::string job_id = s.job.id();
+  const v1::TrimRequest request = s.request();
+  const std::string job_id = s.id();
   absl::StatusOr<convert::ValidatedRequest> valid = convert::ValidateRequest(request);
 
   auto finish = [&](v1::JobStatus status, const std::string& message) {
     v1::Job ended;
     {
-      std::lock_guard lock(s.mu);
+      core::MutexLock lock(&s.mu);
       ended = s.job;
       ended.set_evaluations(s.done);
       ended.set_cache_hits(s.cache_hits);
@@ -930,14 +940,14 @@ void JobManager::Run(std::shared_ptr<JobState> state) {
     while (!store_->FlushFor(std::chrono::milliseconds(250))) {
       WaitForStore(s);
       if (shutdown_) {  // not recorded as ended: the next trimd resumes it
-        std::lock_guard lock(s.mu);
+        core::MutexLock lock(&s.mu);
         s.finished = true;
         s.cv.notify_all();
         s.summary_cv.notify_all();
         return;
       }
     }
-    std::lock_guard lock(s.mu);
+    core::MutexLock lock(&s.mu);
     s.job = std::move(ended);
     s.finished = true;
     v1::JobEvent ev;
@@ -955,7 +965,7 @@ void JobManager::Run(std::shared_ptr<JobState> state) {
   }
   const trim::TrimSpec& spec = valid->trim;
   {
-    std::lock_guard lock(s.mu);
+    core::MutexLock lock(&s.mu);
     s.job.set_status(v1::JOB_STATUS_RUNNING);
     s.job.set_message("running");
     Checked(store_->PutJob(s.job), "job " + job_id);
@@ -974,7 +984,7 @@ void JobManager::Run(std::shared_ptr<JobState> state) {
     for (size_t j = 0; j < batch.size(); ++j) {
       auto e = std::make_shared<v1::Evaluation>();
       {
-        std::lock_guard lock(s.mu);
+        core::MutexLock lock(&s.mu);
         e->set_id(absl::StrFormat("%s-%05d", job_id, s.next_eval++));
       }
       e->set_job_id(job_id);
@@ -1026,7 +1036,7 @@ void JobManager::Run(std::shared_ptr<JobState> state) {
       rec.set_jacobian(trim::JacobianSourceName(ie.record->jacobian_source));
     }
     rec.set_evaluations(ie.record->evaluations);
-    std::lock_guard lock(s.mu);
+    core::MutexLock lock(&s.mu);
     *s.job.mutable_controls() = rec.controls();
     *s.job.mutable_loads() = rec.loads();
     *s.job.mutable_residuals() = rec.residuals();
@@ -1066,7 +1076,7 @@ void JobManager::Run(std::shared_ptr<JobState> state) {
         ls.add_jacobian_per_deg(lo.newton.jacobian(r, c) / kRadToDeg);
       }
     }
-    std::lock_guard lock(s.mu);
+    core::MutexLock lock(&s.mu);
     *s.job.add_layers() = ls;
     Checked(store_->PutJob(s.job), "job " + job_id);
     v1::JobEvent je;
@@ -1080,7 +1090,7 @@ void JobManager::Run(std::shared_ptr<JobState> state) {
   if (shutdown_) {
     // trimd is stopping, not a user cancel: the job stays "running" in the
     // store and the next trimd resumes it.
-    std::lock_guard lock(s.mu);
+    core::MutexLock lock(&s.mu);
     s.finished = true;
     s.cv.notify_all();
     s.summary_cv.notify_all();
@@ -1091,7 +1101,7 @@ void JobManager::Run(std::shared_ptr<JobState> state) {
     return;
   }
   {
-    std::lock_guard lock(s.mu);
+    core::MutexLock lock(&s.mu);
     FillControls(spec, summary->controls_rad, s.job.mutable_controls());
     *s.job.mutable_loads() = convert::LoadsToProto(summary->loads);
     s.job.clear_residuals();

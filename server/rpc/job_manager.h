@@ -63,22 +63,28 @@ class JobManager {
 
  private:
   struct JobState {
-    std::mutex mu;
+    core::Mutex mu;
     std::condition_variable cv;          // any event (watchers of every event)
     std::condition_variable summary_cv;  // iteration, layer and job events
-    v1::Job job;
-    std::vector<v1::JobEvent> events;
-    std::vector<size_t> summary_events;  // indices into `events` of the summary kinds
-    int full_watchers = 0;               // watchers that want per-evaluation events
-    bool finished = false;
-    int done = 0;
-    int cache_hits = 0;
-    int in_flight = 0;
-    int next_eval = 0;
+    v1::Job job ABSL_GUARDED_BY(mu);
+    // The job's id and request: set before the state is shared and never
+    // changed, so read without the lock.
+    const std::string& id() const ABSL_NO_THREAD_SAFETY_ANALYSIS { return job.id(); }
+    const v1::TrimRequest& request() const ABSL_NO_THREAD_SAFETY_ANALYSIS { return job.request(); }
+    std::vector<v1::JobEvent> events ABSL_GUARDED_BY(mu);
+    // Indices into `events` of the summary kinds.
+    std::vector<size_t> summary_events ABSL_GUARDED_BY(mu);
+    int full_watchers ABSL_GUARDED_BY(mu) = 0;  // watchers that want per-evaluation events
+    bool finished ABSL_GUARDED_BY(mu) = false;
+    int done ABSL_GUARDED_BY(mu) = 0;
+    int cache_hits ABSL_GUARDED_BY(mu) = 0;
+    int in_flight ABSL_GUARDED_BY(mu) = 0;
+    int next_eval ABSL_GUARDED_BY(mu) = 0;
     std::atomic<bool> cancel{false};
-    bool resumed = false;                   // restarted from the store: replay its own rows
-    std::atomic<bool> progressed{false};    // resumed, and computed an evaluation since
-    std::set<std::string> waiting_noticed;  // models a KIND_WAITING event was sent for
+    bool resumed = false;                 // restarted from the store: set before it is shared
+    std::atomic<bool> progressed{false};  // resumed, and computed an evaluation since
+    // Models a KIND_WAITING event was sent for.
+    std::set<std::string> waiting_noticed ABSL_GUARDED_BY(mu);
     // Finished evaluations of external layers (layer, the id of the run that
     // computed it, controls): the restart hints of external solvers.
     struct Done {
@@ -86,10 +92,10 @@ class JobManager {
       std::string run_id;
       google::protobuf::RepeatedPtrField<v1::ControlValue> controls;
     };
-    std::vector<Done> finished_evaluations;
+    std::vector<Done> finished_evaluations ABSL_GUARDED_BY(mu);
     // Per layer, the longest compute time of its finished evaluations: what
     // the next one is expected to take (EvalTask::expected_seconds).
-    std::map<int, double> longest_compute_s;
+    std::map<int, double> longest_compute_s ABSL_GUARDED_BY(mu);
   };
 
   using Completion = std::function<void(absl::StatusOr<v1::EvaluationResult>)>;
@@ -101,9 +107,9 @@ class JobManager {
   // restart hints of `state` (TrimRequest.hint_job_id).
   absl::Status SeedHints(const std::string& job_id, JobState* state);
   // Records a finished evaluation of an external layer as a restart hint
-  // (the run that computed it: its own id, or a reused one's source). Lock
-  // held, or `state` not yet shared.
-  static void AddHint(JobState* state, const v1::Evaluation& e);
+  // (the run that computed it: its own id, or a reused one's source).
+  static void AddHint(JobState* state, const v1::Evaluation& e)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(state->mu);
   // One evaluation of a job: replayed from the store after a restart, reused
   // from a finished evaluation with the same content key, joined to an
   // identical one in flight, or dispatched. Calls `done` exactly once.
@@ -118,7 +124,7 @@ class JobManager {
   void Run(std::shared_ptr<JobState> state);
   // A runner thread: takes queued jobs and runs them until Shutdown.
   void RunnerLoop();
-  void Publish(JobState& s, v1::JobEvent event);  // s.mu held
+  void Publish(JobState& s, v1::JobEvent event) ABSL_EXCLUSIVE_LOCKS_REQUIRED(s.mu);
   // While the store's writes fail: the job is paused (message and a
   // KIND_WAITING event naming the store and the error) until they succeed
   // again, it is cancelled or trimd stops. s.mu not held.
