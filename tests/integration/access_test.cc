@@ -62,22 +62,8 @@ class AccessTest : public ::testing::Test {
   // A worker started by hand (one mpirun rank) with these security flags.
   std::unique_ptr<Process> StartWorker(const std::string& addr, const std::string& name,
                                        const std::vector<std::string>& security) {
-    std::vector<std::string> args = {"/usr/bin/mpirun",
-                                     "--oversubscribe",
-                                     "--bind-to",
-                                     "none",
-                                     "--mca",
-                                     "btl_vader_single_copy_mechanism",
-                                     "none",
-                                     "-np",
-                                     "1",
-                                     kWorker,
-                                     "--coordinator",
-                                     addr,
-                                     "--name",
-                                     name};
-    args.insert(args.end(), security.begin(), security.end());
-    return std::make_unique<Process>(args, /*capture_stderr=*/true);
+    return std::make_unique<Process>(MpirunWorker(kWorker, addr, name, 1, security),
+                                     /*capture_stderr=*/true);
   }
   // trimctl as the holder of `token_file`.
   RunResult Trimctl(const std::string& addr, const std::string& token_file,

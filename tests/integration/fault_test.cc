@@ -149,22 +149,7 @@ class FaultTest : public ::testing::Test {
   }
   std::vector<std::string> WorkerCommand(const std::string& name, int ranks,
                                          const std::vector<std::string>& flags) {
-    std::vector<std::string> args{"/usr/bin/mpirun",
-                                  "--oversubscribe",
-                                  "--bind-to",
-                                  "none",
-                                  "--mca",
-                                  "btl_vader_single_copy_mechanism",
-                                  "none",
-                                  "-np",
-                                  std::to_string(ranks),
-                                  kWorker,
-                                  "--coordinator",
-                                  addr_,
-                                  "--name",
-                                  name};
-    args.insert(args.end(), flags.begin(), flags.end());
-    return args;
+    return MpirunWorker(kWorker, addr_, name, ranks, flags);
   }
   std::vector<v1::WorkerInfo> ListWorkers() {
     grpc::ClientContext ctx;

@@ -117,6 +117,29 @@ struct RunResult {
 };
 
 // Runs a command to completion, capturing stdout (and stderr if asked).
+// A worker job as a user starts it: `worker` on `ranks` mpirun ranks, dialing
+// trimd at `addr` as `name`, with `flags` after.
+inline std::vector<std::string> MpirunWorker(const std::string& worker, const std::string& addr,
+                                             const std::string& name, int ranks = 1,
+                                             const std::vector<std::string>& flags = {}) {
+  std::vector<std::string> args{"/usr/bin/mpirun",
+                                "--oversubscribe",
+                                "--bind-to",
+                                "none",
+                                "--mca",
+                                "btl_vader_single_copy_mechanism",
+                                "none",
+                                "-np",
+                                std::to_string(ranks),
+                                worker,
+                                "--coordinator",
+                                addr,
+                                "--name",
+                                name};
+  args.insert(args.end(), flags.begin(), flags.end());
+  return args;
+}
+
 inline RunResult RunCommand(const std::vector<std::string>& args, bool capture_stderr = false) {
   Process p(args, capture_stderr);
   std::string out = p.ReadAll();

@@ -235,10 +235,7 @@ TEST_F(ServiceTest, AnAccessTokenKeepsOutClientsAndWorkersWithoutIt) {
       << refused.output;
 
   // A worker without the token is refused and exits instead of retrying.
-  Process intruder({"/usr/bin/mpirun", "--oversubscribe", "--bind-to", "none", "--mca",
-                    "btl_vader_single_copy_mechanism", "none", "-np", "1", WORKER_PATH,
-                    "--coordinator", addr, "--name", "intruder"},
-                   true);
+  Process intruder(MpirunWorker(WORKER_PATH, addr, "intruder"), true);
   const std::string said = intruder.ReadAll();
   EXPECT_NE(intruder.Wait(), 0);
   EXPECT_NE(
@@ -1048,9 +1045,7 @@ TEST_F(ServiceTest, AnAnalyticLayerWaitsForATestWorker) {
   EXPECT_EQ(waiting,
             "no connected worker offers model 'analytic'; its evaluations wait for one (a test "
             "model: trim-worker-test offers it, docs/analytic_model.md)");
-  Process worker({"/usr/bin/mpirun", "--oversubscribe", "--bind-to", "none", "--mca",
-                  "btl_vader_single_copy_mechanism", "none", "-np", "1", WORKER_TEST_PATH,
-                  "--coordinator", addr, "--name", "test-worker", "--exit-on-disconnect"});
+  Process worker(MpirunWorker(WORKER_TEST_PATH, addr, "test-worker", 1, {"--exit-on-disconnect"}));
   const std::string rest = watch.ReadAll();
   EXPECT_EQ(watch.Wait(), 0) << rest;
   EXPECT_NE(rest.find("converged"), std::string::npos) << rest;
@@ -1088,10 +1083,9 @@ TEST_F(ServiceTest, ExternalLayerWaitsVisiblyForAWorkerWithItsSolver) {
   EXPECT_EQ(waiting,
             "no connected worker offers model 'external:bemt'; its evaluations wait for one "
             "(trim-worker --external bemt=COMMAND)");
-  Process worker({"/usr/bin/mpirun", "--oversubscribe", "--bind-to", "none", "--mca",
-                  "btl_vader_single_copy_mechanism", "none", "-np", "1", WORKER_PATH,
-                  "--coordinator", addr, "--name", "with-bemt", "--exit-on-disconnect",
-                  "--external", "spare=/bin/false", "--external", "bemt=" + solver});
+  Process worker(MpirunWorker(
+      WORKER_PATH, addr, "with-bemt", 1,
+      {"--exit-on-disconnect", "--external", "spare=/bin/false", "--external", "bemt=" + solver}));
   const std::string rest = watch.ReadAll();
   EXPECT_EQ(watch.Wait(), 0) << rest;
   EXPECT_NE(rest.find("converged"), std::string::npos) << rest;

@@ -18,6 +18,7 @@
 #include "server/log/event_log.h"
 #include "server/rpc/worker_pool.h"
 #include "server/store/evaluation_store.h"
+#include "tests/integration/small_case.h"
 
 namespace rotortrim::server {
 namespace {
@@ -142,18 +143,7 @@ double ControlDeg(const v1::Job& job, const std::string& name) {
 
 v1::TrimRequest Request(double cfy_target) {
   v1::TrimRequest req;
-  v1::Case* c = req.mutable_case_();
-  c->set_name("linear");
-  c->mutable_flight()->set_advance_ratio(0.2);
-  c->mutable_flight()->set_density_kg_m3(1.225);
-  c->mutable_flight()->set_speed_of_sound_m_s(340);
-  v1::Rotor* r = c->add_rotors();
-  r->set_name("main");
-  r->set_blades(2);
-  r->set_radius_m(1);
-  r->set_chord_m(0.1);
-  r->mutable_airfoil()->mutable_linear()->set_lift_slope_per_rad(5.7);
-  r->set_tip_mach(0.5);
+  testing::FillSmallCase(req.mutable_case_(), "linear", 0.2);
   for (const char* name : {"main.theta0", "main.theta1c", "main.theta1s"}) {
     v1::ControlSpec* s = req.add_controls();
     s->set_name(name);
