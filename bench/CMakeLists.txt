@@ -49,3 +49,8 @@ add_dependencies(load_bench trimd trim-worker-test)
 add_executable(store_bench store_bench.cc)
 target_include_directories(store_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(store_bench PRIVATE rotortrim_store SQLite::SQLite3 benchmark::benchmark)
+
+# An evaluation's content key, and its catalogue-driven clearing of Newton settings.
+add_executable(content_key_bench content_key_bench.cc)
+target_include_directories(content_key_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(content_key_bench PRIVATE rotortrim_store rotortrim_convert benchmark::benchmark)
