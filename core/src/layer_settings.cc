@@ -6,52 +6,16 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "core/scalar_text.h"
+#include "setting_rules.h"
 
 namespace rotortrim::core {
 namespace {
 
+using rules::Cell;
+using rules::Number;
+
 // absl's string functions take absl::string_view (not std's in this build).
 absl::string_view A(std::string_view s) { return {s.data(), s.size()}; }
-
-// Whole numbers in full (2592000, not 2.592e+06), others as %g.
-std::string Number(double v) {
-  if (std::isfinite(v) && v == std::floor(v) && std::fabs(v) < 1e15) {
-    return absl::StrFormat("%.0f", v);
-  }
-  return absl::StrFormat("%g", v);
-}
-
-// "[1, 500]", "(0, 45]"; ASCII (messages) or with ≥ (docs).
-std::string Interval(const LayerSetting& s) {
-  return absl::StrCat(s.lo_open ? "(" : "[", Number(s.lo), ", ", Number(s.hi),
-                      s.hi_open ? ")" : "]");
-}
-
-// The bound a value breaks, as a message's "must be ..." (ASCII).
-std::string MustBe(const LayerSetting& s) {
-  const bool has_lo = std::isfinite(s.lo), has_hi = std::isfinite(s.hi);
-  // Units in words where the docs abbreviate them.
-  const std::string unit = s.unit == "deg"   ? " degrees"
-                           : s.unit == "rev" ? " revolutions"
-                           : s.unit.empty()  ? ""
-                                             : absl::StrCat(" ", A(s.unit));
-  if (has_lo && has_hi) return absl::StrCat("must be in ", Interval(s), unit);
-  if (has_lo) return absl::StrCat("must be ", s.lo_open ? "> " : ">= ", Number(s.lo));
-  if (has_hi) return absl::StrCat("must be ", s.hi_open ? "< " : "<= ", Number(s.hi));
-  return "must be finite";
-}
-
-std::string ChoiceList(const LayerSetting& s) {
-  std::string out;
-  for (std::string_view c : s.choices) absl::StrAppend(&out, out.empty() ? "" : ", ", A(c));
-  return out;
-}
-
-bool InRange(const LayerSetting& s, double v) {
-  if (std::isfinite(s.lo) && (s.lo_open ? !(v > s.lo) : !(v >= s.lo))) return false;
-  if (std::isfinite(s.hi) && (s.hi_open ? !(v < s.hi) : !(v <= s.hi))) return false;
-  return true;
-}
 
 // "`actuator`", "`actuator` / `unsteady`".
 std::string ModelList(ModelSet models) {
@@ -75,16 +39,6 @@ const SettingValue* Find(const GivenSettings& given, const LayerSetting& s) {
     if (g.setting == &s) return &g.value;
   }
   return nullptr;
-}
-
-// `text` as a Markdown table cell (a '|' would end the cell).
-std::string Cell(std::string_view text) {
-  std::string out;
-  for (char c : text) {
-    if (c == '|') out += '\\';
-    out += c;
-  }
-  return out;
 }
 
 }  // namespace
@@ -135,26 +89,7 @@ std::string NotForModelMessage(const LayerSetting& s, Model model) {
 }
 
 std::optional<std::string> ValueViolation(const LayerSetting& s, const SettingValue& v) {
-  switch (s.kind) {
-    case SettingKind::kNumber:
-    case SettingKind::kInteger:
-      if (!std::isfinite(v.number)) return absl::StrCat("must be finite, got ", Number(v.number));
-      if (s.kind == SettingKind::kInteger && v.number != std::floor(v.number)) {
-        return absl::StrCat("expected an integer, got ", Number(v.number));
-      }
-      if (!InRange(s, v.number)) return absl::StrCat(MustBe(s), ", got ", Number(v.number));
-      return std::nullopt;
-    case SettingKind::kChoice:
-      for (std::string_view c : s.choices) {
-        if (c == v.text) return std::nullopt;
-      }
-      return absl::StrCat("unknown ", A(s.choice_what), " '", v.text, "' (known: ", ChoiceList(s),
-                          ")");
-    case SettingKind::kBool:
-    case SettingKind::kSpecial:
-      return std::nullopt;
-  }
-  return std::nullopt;
+  return rules::Violation(rules::RuleOf(s), v);
 }
 
 std::optional<SettingError> ValidateLayerSettings(Model model, int index,
@@ -199,15 +134,7 @@ std::optional<SettingError> ValidateLayerSettings(Model model, int index,
   return std::nullopt;
 }
 
-std::string RuleText(const LayerSetting& s) {
-  if (s.kind != SettingKind::kNumber && s.kind != SettingKind::kInteger) return "";
-  const bool has_lo = std::isfinite(s.lo), has_hi = std::isfinite(s.hi);
-  std::string prefix = s.kind == SettingKind::kInteger ? "integer " : "";
-  if (has_lo && has_hi) return absl::StrCat(prefix, "in ", Interval(s));
-  if (has_lo) return absl::StrCat(prefix, s.lo_open ? "> " : "≥ ", Number(s.lo));
-  if (has_hi) return absl::StrCat(prefix, s.hi_open ? "< " : "≤ ", Number(s.hi));
-  return prefix;
-}
+std::string RuleText(const LayerSetting& s) { return rules::Text(rules::RuleOf(s)); }
 
 std::string LayerSettingsTable() {
   std::string out = "| key | unit | default | rule |\n|---|---|---|---|\n";
