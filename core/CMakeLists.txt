@@ -3,7 +3,7 @@
 # checks. Plain C++ on absl: no protobuf, gRPC, SQLite or MPI. Its only
 # include root is core/include, so core cannot include the adapters' headers.
 add_library(rotortrim_core STATIC src/model_catalogue.cc src/layer_settings.cc
-  src/setting_rules.cc src/scalar_text.cc
+  src/case_settings.cc src/setting_rules.cc src/scalar_text.cc
   src/check.cc)
 target_include_directories(rotortrim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rotortrim_core PUBLIC absl::strings absl::str_format)
