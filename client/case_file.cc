@@ -24,10 +24,12 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "client/yaml_tree.h"
+#include "core/case_settings.h"
 #include "core/layer_settings.h"
 #include "core/model_catalogue.h"
 #include "core/scalar_text.h"
 #include "proto/convert/case_convert.h"
+#include "proto/convert/case_fields.h"
 #include "proto/convert/layer_fields.h"
 
 namespace rotortrim::client {
@@ -60,13 +62,10 @@ constexpr const char* kLoads[] = {"CFX", "CFY", "CFZ", "CMX", "CMY", "CMZ"};
 constexpr const char* kBuiltinAirfoils[] = {"naca0012"};
 
 // Defaults (documented in docs/case_file.md).
-constexpr double kDefaultDensity = 1.225;       // kg/m^3, ISA sea level
-constexpr double kDefaultSpeedOfSound = 340.3;  // m/s, ISA sea level
 constexpr double kDefaultForceTolerance = 1e-6;
 constexpr double kDefaultMomentTolerance = 1e-7;
 // Bounds shared with the server-side validation (proto/convert).
 constexpr double kMaxControlDeg = 90.0;
-constexpr double kMaxHingeOffset = 0.3;  // e/R, exclusive
 
 // Thrown inside the parser only; ParseCaseText turns it into a Status.
 struct CaseError {
@@ -213,7 +212,20 @@ class Parser {
   void ParseRotor(const yaml::Node& n, const std::string& path, v1::Rotor* rotor);
   void ParseAirfoil(const yaml::Node& n, const std::string& path, v1::Airfoil* airfoil);
   void ParseAirfoilStations(const yaml::Node& n, const std::string& path, v1::Rotor* rotor);
-  void ParseFlap(const Entry& e, const std::string& path, v1::Rotor* rotor);
+  // The value of `n` typed as `kind` declares (kSpecial: none).
+  core::SettingValue Typed(core::SettingKind kind, const yaml::Node& n, const std::string& path);
+  // The case settings of map `m` (of `level`) that are given, each typed as
+  // its kind declares, and where each was read; a rotor's `flap` map is read
+  // into its settings (`flap` its `model`, `flap.KEY` its other keys).
+  struct CaseValues {
+    core::GivenCaseSettings given;
+    std::vector<std::pair<yaml::Node, std::string>> where;  // given[i]: node and key path
+  };
+  CaseValues ReadCaseSettings(const MapView& m, core::CaseLevel level);
+  // Fails with `e`'s rule at the setting's value, or, for a setting not
+  // given, at the map holding its key.
+  [[noreturn]] void FailCaseSetting(const core::CaseSettingError& e, const CaseValues& values,
+                                    const MapView& m);
   // The slot index (rotor * 4 + var) of a ROTOR.VAR name; fails at `at`.
   int SlotOf(const v1::Case& c, const std::string& name, const yaml::Node& at,
              const std::string& path);
@@ -389,30 +401,99 @@ void Parser::ParseTable(const yaml::Node& n, const std::string& path, bool posit
   }
 }
 
+core::SettingValue Parser::Typed(core::SettingKind kind, const yaml::Node& n,
+                                 const std::string& path) {
+  core::SettingValue v;
+  switch (kind) {
+    case core::SettingKind::kNumber:
+      v.number = Number(n, path);
+      break;
+    case core::SettingKind::kInteger:
+      v.number = Integer(n, path);
+      break;
+    case core::SettingKind::kBool:
+      v.boolean = Bool(n, path);
+      break;
+    case core::SettingKind::kChoice:
+      v.text = String(n, path);
+      break;
+    case core::SettingKind::kSpecial:
+      break;
+  }
+  return v;
+}
+
+// The keys of `level`'s map (a nested map's once, by its name).
+std::vector<std::string> CaseKeys(core::CaseLevel level) {
+  std::vector<std::string> keys;
+  for (const core::CaseSetting* s : core::CaseSettings(level)) {
+    const std::string key(s->key.substr(0, s->key.find('.')));
+    if (std::find(keys.begin(), keys.end(), key) == keys.end()) keys.push_back(key);
+  }
+  return keys;
+}
+
+Parser::CaseValues Parser::ReadCaseSettings(const MapView& m, core::CaseLevel level) {
+  CaseValues out;
+  auto add = [&](const core::CaseSetting* s, const yaml::Node& n, const std::string& at) {
+    core::SettingValue v =
+        s == &core::kRotorName ? core::SettingValue{.text = String(n, at)} : Typed(s->kind, n, at);
+    out.given.push_back({s, std::move(v)});
+    out.where.emplace_back(n, at);
+  };
+  for (const auto& [key, entry] : m.entries()) {
+    const core::CaseSetting* s = core::FindCaseSetting(level, key);
+    const std::string at = m.PathOf(key);
+    if (s == &core::kFlap && entry.value.IsMap()) {
+      // {model: M, KEY: ...}: the flap model and its settings.
+      const std::string prefix = key + ".";
+      std::vector<std::string> keys = {"model"};
+      for (const core::CaseSetting* t : core::CaseSettings(level)) {
+        if (t->key.starts_with(prefix)) keys.emplace_back(t->key.substr(prefix.size()));
+      }
+      const MapView fm = Map(entry.value, at, keys);
+      add(s, fm.Require("model").value, fm.PathOf("model"));
+      for (const auto& [fkey, fentry] : fm.entries()) {
+        if (fkey != "model") {
+          add(core::FindCaseSetting(level, prefix + fkey), fentry.value, fm.PathOf(fkey));
+        }
+      }
+      continue;
+    }
+    // Structured values are read by their own parsers.
+    if (s->kind == core::SettingKind::kSpecial && s != &core::kRotorName) continue;
+    add(s, entry.value, at);
+  }
+  return out;
+}
+
+void Parser::FailCaseSetting(const core::CaseSettingError& e, const CaseValues& values,
+                             const MapView& m) {
+  for (size_t i = 0; i < values.given.size(); ++i) {
+    if (values.given[i].setting == e.setting) {
+      Fail(values.where[i].first, values.where[i].second, e.message);
+    }
+  }
+  // Not given: at the nested map holding its key, if there is one, else at `m`.
+  const std::string key(e.setting->key);
+  const size_t dot = key.find('.');
+  if (dot != std::string::npos) {
+    if (const std::optional<Entry> parent = m.Get(key.substr(0, dot))) {
+      Fail(parent->value, m.PathOf(key), e.message);
+    }
+  }
+  Fail(m.node(), m.PathOf(key), e.message);
+}
+
 void Parser::ParseFlight(const MapView& top, v1::Flight* flight) {
   const Entry e = top.Require("flight");
-  const MapView m = Map(e.value, "flight", {"advance_ratio", "speed", "density", "speed_of_sound"});
-  const std::optional<Entry> mu = m.Get("advance_ratio");
-  const std::optional<Entry> speed = m.Get("speed");
-  if (mu && speed) {
-    Fail(speed->key, "flight.speed", "give exactly one of advance_ratio and speed, not both");
+  const MapView m = Map(e.value, "flight", CaseKeys(core::CaseLevel::kFlight));
+  const CaseValues values = ReadCaseSettings(m, core::CaseLevel::kFlight);
+  if (const std::optional<core::CaseSettingError> error =
+          core::ValidateFlightSettings(values.given)) {
+    FailCaseSetting(*error, values, m);
   }
-  if (!mu && !speed) {
-    Fail(m.node(), "flight.advance_ratio", "missing: give exactly one of advance_ratio and speed");
-  }
-  if (mu) {
-    const double v = Number(mu->value, "flight.advance_ratio");
-    if (v < 0) Fail(mu->value, "flight.advance_ratio", absl::StrCat("must be >= 0, got ", v));
-    flight->set_advance_ratio(v);
-  } else {
-    const double v = Number(speed->value, "flight.speed");
-    if (v < 0) Fail(speed->value, "flight.speed", absl::StrCat("must be >= 0, got ", v));
-    flight->set_speed_m_s(v);
-  }
-  const std::optional<Entry> rho = m.Get("density");
-  flight->set_density_kg_m3(rho ? Positive(*rho, "flight.density") : kDefaultDensity);
-  const std::optional<Entry> a = m.Get("speed_of_sound");
-  flight->set_speed_of_sound_m_s(a ? Positive(*a, "flight.speed_of_sound") : kDefaultSpeedOfSound);
+  convert::WriteCaseSettings(flight, core::CaseLevel::kFlight, values.given);
 }
 
 void Parser::ParseAirfoil(const yaml::Node& n, const std::string& path, v1::Airfoil* airfoil) {
@@ -458,33 +539,15 @@ void Parser::ParseAirfoil(const yaml::Node& n, const std::string& path, v1::Airf
 }
 
 void Parser::ParseRotor(const yaml::Node& n, const std::string& path, v1::Rotor* rotor) {
-  const MapView m = Map(n, path,
-                        {"name", "blades", "radius", "root_cutout", "chord", "twist", "airfoil",
-                         "tip_mach", "rpm", "rotation", "hub", "flap"});
-  {
-    const Entry e = m.Require("name");
-    const std::string name = String(e.value, m.PathOf("name"));
-    if (name.find('.') != std::string::npos) {
-      Fail(e.value, m.PathOf("name"), absl::StrCat("'", name, "' must not contain '.'"));
-    }
-    rotor->set_name(name);
+  const MapView m = Map(n, path, CaseKeys(core::CaseLevel::kRotor));
+  rotor->set_name(String(m.Require("name").value, m.PathOf("name")));
+  // The scalar settings, by the catalogue's rules (core::ValidateRotorSettings).
+  const CaseValues values = ReadCaseSettings(m, core::CaseLevel::kRotor);
+  if (const std::optional<core::CaseSettingError> error =
+          core::ValidateRotorSettings(values.given)) {
+    FailCaseSetting(*error, values, m);
   }
-  {
-    const Entry e = m.Require("blades");
-    const int blades = Integer(e.value, m.PathOf("blades"));
-    if (blades < 1) Fail(e.value, m.PathOf("blades"), absl::StrCat("must be >= 1, got ", blades));
-    rotor->set_blades(blades);
-  }
-  rotor->set_radius_m(Positive(m.Require("radius"), m.PathOf("radius")));
-  if (const std::optional<Entry> e = m.Get("root_cutout")) {
-    const double v = Number(e->value, m.PathOf("root_cutout"));
-    if (v < 0 || v >= 1) {
-      Fail(e->value, m.PathOf("root_cutout"), absl::StrCat("must be in [0, 1), got ", v));
-    }
-    rotor->set_root_cutout(v);
-  } else {
-    rotor->set_root_cutout(0.0);
-  }
+  convert::WriteCaseSettings(rotor, core::CaseLevel::kRotor, values.given);
   {
     const Entry e = m.Require("chord");
     if (e.value.IsSequence()) {
@@ -510,35 +573,9 @@ void Parser::ParseRotor(const yaml::Node& n, const std::string& path, v1::Rotor*
       ParseAirfoil(e.value, m.PathOf("airfoil"), rotor->mutable_airfoil());
     }
   }
-  {
-    const std::optional<Entry> mach = m.Get("tip_mach");
-    const std::optional<Entry> rpm = m.Get("rpm");
-    if (mach && rpm) {
-      Fail(rpm->key, m.PathOf("rpm"), "give exactly one of tip_mach and rpm, not both");
-    }
-    if (!mach && !rpm) {
-      Fail(m.node(), m.PathOf("tip_mach"), "missing: give exactly one of tip_mach and rpm");
-    }
-    if (mach) {
-      rotor->set_tip_mach(Positive(*mach, m.PathOf("tip_mach")));
-    } else {
-      rotor->set_rpm(Positive(*rpm, m.PathOf("rpm")));
-    }
-  }
-  rotor->set_rotation(v1::ROTATION_CCW);
-  if (const std::optional<Entry> e = m.Get("rotation")) {
-    const std::string s = String(e->value, m.PathOf("rotation"));
-    if (s == "cw") {
-      rotor->set_rotation(v1::ROTATION_CW);
-    } else if (s != "ccw") {
-      Fail(e->value, m.PathOf("rotation"), absl::StrCat("expected ccw or cw, got '", s, "'"));
-    }
-  }
   std::vector<double> hub = {0.0, 0.0, 0.0};
   if (const std::optional<Entry> e = m.Get("hub")) hub = Numbers(e->value, m.PathOf("hub"), 3);
   for (double v : hub) rotor->add_hub_m(v);
-  rotor->set_flap(v1::FLAP_MODEL_RIGID);
-  if (const std::optional<Entry> e = m.Get("flap")) ParseFlap(*e, m.PathOf("flap"), rotor);
 }
 
 void Parser::ParseAirfoilStations(const yaml::Node& n, const std::string& path, v1::Rotor* rotor) {
@@ -566,54 +603,6 @@ void Parser::ParseAirfoilStations(const yaml::Node& n, const std::string& path, 
     station->set_r_over_r(r);
     ParseAirfoil(row[1], Index(row_path, 1), station->mutable_airfoil());
   }
-}
-
-void Parser::ParseFlap(const Entry& e, const std::string& path, v1::Rotor* rotor) {
-  if (!e.value.IsMap()) {
-    const std::string s = String(e.value, path);
-    if (s == "articulated") {
-      Fail(e.value, path,
-           "an articulated rotor needs its Lock number: write {model: articulated, "
-           "hinge_offset: e/R, lock_number: gamma}");
-    }
-    if (s != "rigid") {
-      Fail(e.value, path,
-           absl::StrCat("unknown flap model '", s,
-                        "' (known: rigid, or {model: articulated, hinge_offset, lock_number})"));
-    }
-    return;
-  }
-  const MapView m = Map(e.value, path, {"model", "hinge_offset", "lock_number"});
-  const Entry model = m.Require("model");
-  const std::string s = String(model.value, m.PathOf("model"));
-  if (s == "rigid") {
-    for (const char* key : {"hinge_offset", "lock_number"}) {
-      if (const std::optional<Entry> k = m.Get(key)) {
-        Fail(k->key, m.PathOf(key), "only for an articulated rotor (model: articulated)");
-      }
-    }
-    return;
-  }
-  if (s != "articulated") {
-    Fail(model.value, m.PathOf("model"),
-         absl::StrCat("unknown flap model '", s, "' (known: rigid, articulated)"));
-  }
-  rotor->set_flap(v1::FLAP_MODEL_ARTICULATED);
-  double hinge = 0;
-  if (const std::optional<Entry> h = m.Get("hinge_offset")) {
-    hinge = Number(h->value, m.PathOf("hinge_offset"));
-    if (hinge < 0 || hinge >= kMaxHingeOffset) {
-      Fail(h->value, m.PathOf("hinge_offset"),
-           absl::StrCat("must be in [0, ", kMaxHingeOffset, ") (e/R), got ", hinge));
-    }
-    if (hinge > rotor->root_cutout()) {
-      Fail(h->value, m.PathOf("hinge_offset"),
-           absl::StrCat("must not exceed root_cutout (", rotor->root_cutout(), "), got ", hinge,
-                        ": the lifting span starts outboard of the hinge"));
-    }
-  }
-  rotor->set_hinge_offset(hinge);
-  rotor->set_lock_number(Positive(m.Require("lock_number"), m.PathOf("lock_number")));
 }
 
 void Parser::ParseReference(const MapView& top, TrimRequest* request) {
@@ -910,24 +899,7 @@ void Parser::ParseLayer(const yaml::Node& n, const std::string& path, int index,
     if (s == &core::kModelSetting) continue;
     const std::string at = m.PathOf(key);
     if (!s->Takes(*model)) Fail(entry.key, at, core::NotForModelMessage(*s, *model));
-    core::SettingValue v;
-    switch (s->kind) {
-      case core::SettingKind::kNumber:
-        v.number = Number(entry.value, at);
-        break;
-      case core::SettingKind::kInteger:
-        v.number = Integer(entry.value, at);
-        break;
-      case core::SettingKind::kBool:
-        v.boolean = Bool(entry.value, at);
-        break;
-      case core::SettingKind::kChoice:
-        v.text = String(entry.value, at);
-        break;
-      case core::SettingKind::kSpecial:
-        break;
-    }
-    given.push_back({s, std::move(v)});
+    given.push_back({s, Typed(s->kind, entry.value, at)});
     where.push_back(entry);
   }
   if (const std::optional<core::SettingError> e =

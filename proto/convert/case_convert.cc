@@ -11,8 +11,10 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/strip.h"
+#include "core/case_settings.h"
 #include "core/layer_settings.h"
 #include "core/model_catalogue.h"
+#include "proto/convert/case_fields.h"
 #include "proto/convert/layer_fields.h"
 #include "server/trim/trim_runner.h"
 #include "worker/aero/actuator_model.h"
@@ -22,7 +24,6 @@ namespace rotortrim::convert {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr double kMaxHingeOffset = 0.3;  // e/R, exclusive (same bound as the case file)
 
 absl::Status Bad(const std::string& field, const std::string& what) {
   return absl::InvalidArgumentError(absl::StrCat(field, ": ", what));
@@ -125,18 +126,13 @@ absl::StatusOr<aero::AirfoilSpec> AirfoilFromProto(const v1::Airfoil& af,
 absl::StatusOr<aero::RotorSpec> RotorFromProto(const v1::Rotor& r, const std::string& field,
                                                double speed_of_sound) {
   aero::RotorSpec out;
-  if (r.name().empty()) return Bad(field + ".name", "must not be empty");
-  if (r.name().find('.') != std::string::npos) return Bad(field + ".name", "must not contain '.'");
-  out.name = r.name();
-  if (r.blades() < 1)
-    return Bad(field + ".blades", absl::StrCat("must be >= 1 (got ", r.blades(), ")"));
-  out.blades = r.blades();
-  if (absl::Status s = CheckPositive(field + ".radius_m", r.radius_m()); !s.ok()) return s;
-  out.radius_m = r.radius_m();
-  if (!std::isfinite(r.root_cutout()) || r.root_cutout() < 0 || r.root_cutout() >= 1) {
-    return Bad(field + ".root_cutout",
-               absl::StrCat("must be in [0, 1) (got ", r.root_cutout(), ")"));
+  if (std::optional<core::CaseSettingError> e =
+          core::ValidateRotorSettings(GivenRotorSettings(r))) {
+    return Bad(absl::StrCat(field, ".", std::string(e->setting->field)), e->message);
   }
+  out.name = r.name();
+  out.blades = r.blades();
+  out.radius_m = r.radius_m();
   out.root_cutout = r.root_cutout();
   switch (r.chord_case()) {
     case v1::Rotor::kChordM:
@@ -187,29 +183,12 @@ absl::StatusOr<aero::RotorSpec> RotorFromProto(const v1::Rotor& r, const std::st
     if (!af.ok()) return af.status();
     out.airfoil_stations.push_back(aero::AirfoilStation{st.r_over_r(), *std::move(af)});
   }
-  switch (r.speed_case()) {
-    case v1::Rotor::kTipMach:
-      if (absl::Status s = CheckPositive(field + ".tip_mach", r.tip_mach()); !s.ok()) return s;
-      out.omega_rad_s = r.tip_mach() * speed_of_sound / r.radius_m();
-      break;
-    case v1::Rotor::kRpm:
-      if (absl::Status s = CheckPositive(field + ".rpm", r.rpm()); !s.ok()) return s;
-      out.omega_rad_s = r.rpm() * 2.0 * std::numbers::pi / 60.0;
-      break;
-    default:
-      return Bad(field + ".speed", "missing: give tip_mach or rpm");
-  }
-  switch (r.rotation()) {
-    case v1::ROTATION_CCW:
-    case v1::ROTATION_UNSPECIFIED:
-      out.rotation = aero::Rotation::kCcw;
-      break;
-    case v1::ROTATION_CW:
-      out.rotation = aero::Rotation::kCw;
-      break;
-    default:
-      return Bad(field + ".rotation", absl::StrCat("unknown value ", r.rotation()));
-  }
+  // Checked: exactly one of tip_mach and rpm, each > 0; rotation ccw, cw or
+  // unspecified (ccw).
+  out.omega_rad_s = r.speed_case() == v1::Rotor::kTipMach
+                        ? r.tip_mach() * speed_of_sound / r.radius_m()
+                        : r.rpm() * 2.0 * std::numbers::pi / 60.0;
+  out.rotation = r.rotation() == v1::ROTATION_CW ? aero::Rotation::kCw : aero::Rotation::kCcw;
   if (r.hub_m_size() != 0 && r.hub_m_size() != 3) {
     return Bad(field + ".hub_m", absl::StrCat("needs 3 values (got ", r.hub_m_size(), ")"));
   }
@@ -218,38 +197,12 @@ absl::StatusOr<aero::RotorSpec> RotorFromProto(const v1::Rotor& r, const std::st
       return s;
     out.hub_m[i] = r.hub_m(i);
   }
-  switch (r.flap()) {
-    case v1::FLAP_MODEL_RIGID:
-    case v1::FLAP_MODEL_UNSPECIFIED:
-      out.flap = aero::FlapModel::kRigid;
-      if (r.hinge_offset() != 0) {
-        return Bad(field + ".hinge_offset", "only for an articulated rotor (flap ARTICULATED)");
-      }
-      if (r.lock_number() != 0) {
-        return Bad(field + ".lock_number", "only for an articulated rotor (flap ARTICULATED)");
-      }
-      break;
-    case v1::FLAP_MODEL_ARTICULATED:
-      out.flap = aero::FlapModel::kArticulated;
-      if (!std::isfinite(r.hinge_offset()) || r.hinge_offset() < 0 ||
-          r.hinge_offset() >= kMaxHingeOffset) {
-        return Bad(field + ".hinge_offset", absl::StrCat("must be in [0, ", kMaxHingeOffset,
-                                                         ") (got ", r.hinge_offset(), ")"));
-      }
-      if (r.hinge_offset() > r.root_cutout()) {
-        return Bad(
-            field + ".hinge_offset",
-            absl::StrCat("must not exceed root_cutout = ", r.root_cutout(), " (got ",
-                         r.hinge_offset(), "): the lifting span starts outboard of the hinge"));
-      }
-      if (absl::Status s = CheckPositive(field + ".lock_number", r.lock_number()); !s.ok())
-        return s;
-      out.hinge_offset = r.hinge_offset();
-      out.lock_number = r.lock_number();
-      break;
-    default:
-      return Bad(field + ".flap", absl::StrCat("unknown flap model ", r.flap()));
-  }
+  // Checked: rigid (or unspecified) without hinge_offset and lock_number, or
+  // articulated with its rules.
+  out.flap = r.flap() == v1::FLAP_MODEL_ARTICULATED ? aero::FlapModel::kArticulated
+                                                    : aero::FlapModel::kRigid;
+  out.hinge_offset = r.hinge_offset();
+  out.lock_number = r.lock_number();
   return out;
 }
 
@@ -289,11 +242,10 @@ absl::StatusOr<aero::CaseSpec> CaseFromProto(const v1::Case& c) {
   aero::CaseSpec spec;
   spec.name = c.name();
   const v1::Flight& f = c.flight();
-  if (absl::Status s = CheckPositive("case.flight.density_kg_m3", f.density_kg_m3()); !s.ok())
-    return s;
-  if (absl::Status s = CheckPositive("case.flight.speed_of_sound_m_s", f.speed_of_sound_m_s());
-      !s.ok())
-    return s;
+  if (std::optional<core::CaseSettingError> e =
+          core::ValidateFlightSettings(GivenFlightSettings(f))) {
+    return Bad(absl::StrCat("case.flight.", std::string(e->setting->field)), e->message);
+  }
   spec.flight.density_kg_m3 = f.density_kg_m3();
   spec.flight.speed_of_sound_m_s = f.speed_of_sound_m_s();
   if (c.rotors_size() == 0) return Bad("case.rotors", "at least one rotor needed");
@@ -336,23 +288,10 @@ absl::StatusOr<aero::CaseSpec> CaseFromProto(const v1::Case& c) {
     spec.reference.point_m = spec.rotors[spec.reference.rotor_index].hub_m;
   }
   const double tip_speed = spec.rotors[spec.reference.rotor_index].TipSpeed();
-  switch (f.freestream_case()) {
-    case v1::Flight::kAdvanceRatio:
-      if (!std::isfinite(f.advance_ratio()) || f.advance_ratio() < 0) {
-        return Bad("case.flight.advance_ratio",
-                   absl::StrCat("must be >= 0 (got ", f.advance_ratio(), ")"));
-      }
-      spec.flight.speed_m_s = f.advance_ratio() * tip_speed;
-      break;
-    case v1::Flight::kSpeedMS:
-      if (!std::isfinite(f.speed_m_s()) || f.speed_m_s() < 0) {
-        return Bad("case.flight.speed_m_s", absl::StrCat("must be >= 0 (got ", f.speed_m_s(), ")"));
-      }
-      spec.flight.speed_m_s = f.speed_m_s();
-      break;
-    default:
-      return Bad("case.flight", "give advance_ratio or speed_m_s");
-  }
+  // Checked: exactly one of advance_ratio and speed_m_s, each >= 0.
+  spec.flight.speed_m_s = f.freestream_case() == v1::Flight::kAdvanceRatio
+                              ? f.advance_ratio() * tip_speed
+                              : f.speed_m_s();
   return spec;
 }
 
@@ -482,6 +421,12 @@ absl::Status CheckCount(const std::string& field, long long n, long long max,
   return absl::OkStatus();
 }
 
+core::SettingValue BladesValue(const v1::Rotor& rotor) {
+  core::SettingValue v;
+  v.number = rotor.blades();
+  return v;
+}
+
 // The size limits (case_convert.h), from the request's raw sizes: cheap, and
 // before anything is built from them.
 absl::Status CheckSizeLimits(const v1::TrimRequest& r) {
@@ -491,10 +436,9 @@ absl::Status CheckSizeLimits(const v1::TrimRequest& r) {
   for (int i = 0; i < c.rotors_size(); ++i) {
     const v1::Rotor& rotor = c.rotors(i);
     const std::string f = absl::StrCat("case.rotors[", i, "]");
-    if (auto s = CheckCount(f + ".blades", rotor.blades(), kMaxBlades, "blades"); !s.ok()) {
-      return s;
-    }
-    blades_total += std::max(rotor.blades(), 0);
+    // A count outside its rule is refused by the case's own rules (CaseFromProto).
+    const bool blades_valid = !core::ValueViolation(core::kBlades, BladesValue(rotor));
+    blades_total += blades_valid ? rotor.blades() : 0;
     if (auto s = CheckCount(f + ".airfoil_stations", rotor.airfoil_stations_size(),
                             kMaxTableEntries, "airfoil stations");
         !s.ok()) {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "core/case_settings.h"
 #include "core/layer_settings.h"
 #include "rotortrim/v1/trim.pb.h"
 #include "server/trim/trim_spec.h"
@@ -63,7 +64,7 @@ double DeadlineSeconds(const v1::Layer& layer);
 // naming the limit: without them one case could take trimd or every worker
 // past its memory, and again at every restart).
 inline constexpr int kMaxRotors = 16;
-inline constexpr int kMaxBlades = 64;
+inline constexpr int kMaxBlades = static_cast<int>(core::kBlades.hi);  // core::kBlades's rule
 inline constexpr int kMaxControls = 4 * kMaxRotors;  // every variable of every rotor
 inline constexpr int kMaxTargets = 6 * (kMaxRotors + 1);
 inline constexpr int kMaxLayers = 8;

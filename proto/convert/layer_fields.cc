@@ -64,17 +64,6 @@ std::pair<Message*, const FieldDescriptor*> FindMutable(v1::Layer* layer,
   return {m, FieldOf(*m, parts.back())};
 }
 
-// An enum value's name for choice `c`: "pitt-peters" -> "..._PITT_PETERS".
-bool EnumNameIsChoice(std::string_view name, std::string_view c) {
-  if (name.size() <= c.size() || name[name.size() - c.size() - 1] != '_') return false;
-  const std::string_view tail = name.substr(name.size() - c.size());
-  for (size_t i = 0; i < c.size(); ++i) {
-    const char want = c[i] == '-' ? '_' : static_cast<char>(std::toupper(c[i]));
-    if (tail[i] != want) return false;
-  }
-  return true;
-}
-
 }  // namespace
 
 core::GivenSettings GivenLayerSettings(const v1::Layer& layer) {
@@ -197,6 +186,16 @@ absl::StatusOr<v1::Layer> LayerFromTexts(const std::map<std::string, std::string
   for (const core::GivenSetting& g : given) SetLayerSetting(&layer, *g.setting, g.value);
   WriteModelDefaults(&layer);
   return layer;
+}
+
+bool EnumNameIsChoice(std::string_view name, std::string_view c) {
+  if (name.size() <= c.size() || name[name.size() - c.size() - 1] != '_') return false;
+  const std::string_view tail = name.substr(name.size() - c.size());
+  for (size_t i = 0; i < c.size(); ++i) {
+    const char want = c[i] == '-' ? '_' : static_cast<char>(std::toupper(c[i]));
+    if (tail[i] != want) return false;
+  }
+  return true;
 }
 
 void WriteModelDefaults(v1::Layer* layer) {

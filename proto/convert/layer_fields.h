@@ -6,6 +6,7 @@
 
 #include <map>
 #include <string>
+#include <string_view>
 
 #include "absl/status/statusor.h"
 #include "core/layer_settings.h"
@@ -35,5 +36,9 @@ void WriteModelDefaults(v1::Layer* layer);
 // catalogue checked (as for layer 2 of a trim: position rules do not apply),
 // the model's defaults written out. InvalidArgument "KEY: what is wrong".
 absl::StatusOr<v1::Layer> LayerFromTexts(const std::map<std::string, std::string>& texts);
+
+// Whether enum value `name` is the one of choice `c` ("INFLOW_MODEL_PITT_PETERS"
+// of "pitt-peters": its tail, upper case, '-' as '_').
+bool EnumNameIsChoice(std::string_view name, std::string_view c);
 
 }  // namespace rotortrim::convert

@@ -31,3 +31,7 @@ add_executable(layer_rules_test layer_rules_test.cc)
 target_link_libraries(layer_rules_test PRIVATE rotortrim_casefile rotortrim_convert GTest::gmock
   GTest::gtest_main)
 add_test(NAME layer_rules_test COMMAND layer_rules_test)
+add_executable(case_rules_test case_rules_test.cc)
+target_link_libraries(case_rules_test PRIVATE rotortrim_casefile rotortrim_convert GTest::gmock
+  GTest::gtest_main)
+add_test(NAME case_rules_test COMMAND case_rules_test)

@@ -675,7 +675,7 @@ TEST(ParseCaseText, EveryErrorClassNamesFileLineAndKey) {
        "must be > 0, got -1"},
       {With("    radius: 1.143\n", "    radius: 0\n"), f + "7: rotors[0].radius", "must be > 0"},
       {With("    blades: 2\n", "    blades: 0\n"), f + "6: rotors[0].blades",
-       "must be >= 1, got 0"},
+       "must be in [1, 64], got 0"},
       {With("root_cutout: 0.2", "root_cutout: 1.0"), f + "8: rotors[0].root_cutout",
        "must be in [0, 1)"},
       {With("root_cutout: 0.2", "root_cutout: -0.1"), f + "8: rotors[0].root_cutout",
@@ -756,15 +756,14 @@ TEST(ParseCaseText, EveryErrorClassNamesFileLineAndKey) {
        "missing: give exactly one of tip_mach and rpm"},
       // Enumerations.
       {With("rotation: ccw", "rotation: clockwise"), f + "13: rotors[0].rotation",
-       "expected ccw or cw, got 'clockwise'"},
+       "unknown rotation 'clockwise' (known: ccw, cw)"},
       {With("flap: rigid", "flap: hinged"), f + "15: rotors[0].flap",
-       "unknown flap model 'hinged' (known: rigid, or {model: articulated, hinge_offset, "
-       "lock_number})"},
+       "unknown flap model 'hinged' (known: rigid, articulated)"},
       {With("inflow: uniform", "inflow: vortex"), f + "24: layers[0].inflow",
        "unknown inflow model 'vortex' (known: uniform, linear, pitt-peters, bemt)"},
       // Articulated flapping.
-      {With("flap: rigid", "flap: articulated"), f + "15: rotors[0].flap",
-       "an articulated rotor needs its Lock number"},
+      {With("flap: rigid", "flap: articulated"), f + "15: rotors[0].flap.lock_number",
+       "missing: an articulated rotor needs its Lock number"},
       {With("flap: rigid", "flap: {model: articulated, hinge_offset: 0.3, lock_number: 8}"),
        f + "15: rotors[0].flap.hinge_offset", "must be in [0, 0.3) (e/R), got 0.3"},
       {With("flap: rigid", "flap: {model: articulated, hinge_offset: 0.25, lock_number: 8}"),
@@ -776,7 +775,7 @@ TEST(ParseCaseText, EveryErrorClassNamesFileLineAndKey) {
       {With("flap: rigid", "flap: {model: articulated, hinge_offset: 0.05, lock_number: 0}"),
        f + "15: rotors[0].flap.lock_number", "must be > 0, got 0"},
       {With("flap: rigid", "flap: {model: articulated, hinge_offset: 0.05}"),
-       f + "15: rotors[0].flap.lock_number", "missing required key"},
+       f + "15: rotors[0].flap.lock_number", "missing: an articulated rotor needs its Lock number"},
       {With("flap: rigid", "flap: {hinge_offset: 0.05, lock_number: 8}"),
        f + "15: rotors[0].flap.model", "missing required key"},
       {With("flap: rigid", "flap: {model: rigid, lock_number: 8}"),
@@ -1011,8 +1010,8 @@ TEST(ParseCaseTextOverrides, ErrorsNameTheOverrideOrTheFileLine) {
        "--set flight.speed=10: flight.speed: give exactly one of advance_ratio and speed, not "
        "both"},
       {Set("rotors[0].flap", "{model: articulated}"),
-       "--set rotors[0].flap={model: articulated}: rotors[0].flap.lock_number: missing required "
-       "key"},
+       "--set rotors[0].flap={model: articulated}: rotors[0].flap.lock_number: missing: an "
+       "articulated rotor needs its Lock number (flap: {model: articulated, lock_number: gamma})"},
       {Set("controls.main.shaft.value", "95"),
        "--set controls.main.shaft.value=95: controls.main.shaft.value: must be within [-90, 90] "
        "degrees, got 95"},

@@ -265,12 +265,15 @@ TEST(CaseFromProto, ArticulatedFlapAndAirfoilStations) {
   };
   const std::vector<Case> cases = {
       {[](v1::Rotor* r) { r->set_hinge_offset(0.3); },
-       "case.rotors[0].hinge_offset: must be in [0, 0.3) (got 0.3)"},
+       "case.rotors[0].hinge_offset: must be in [0, 0.3) (e/R), got 0.3"},
       {[](v1::Rotor* r) { r->set_hinge_offset(-0.01); },
        "case.rotors[0].hinge_offset: must be in [0, 0.3)"},
       {[](v1::Rotor* r) { r->set_hinge_offset(0.15); },
-       "case.rotors[0].hinge_offset: must not exceed root_cutout = 0.1 (got 0.15)"},
-      {[](v1::Rotor* r) { r->set_lock_number(0); }, "case.rotors[0].lock_number: must be > 0"},
+       "case.rotors[0].hinge_offset: must not exceed root_cutout (0.1), got 0.15"},
+      {[](v1::Rotor* r) { r->set_lock_number(0); },
+       "case.rotors[0].lock_number: missing: an articulated rotor needs its Lock number"},
+      {[](v1::Rotor* r) { r->set_lock_number(-1); },
+       "case.rotors[0].lock_number: must be > 0, got -1"},
       {[](v1::Rotor* r) { r->set_flap(v1::FLAP_MODEL_RIGID); },
        "case.rotors[0].hinge_offset: only for an articulated rotor"},
       {[](v1::Rotor* r) {
@@ -279,7 +282,7 @@ TEST(CaseFromProto, ArticulatedFlapAndAirfoilStations) {
        },
        "case.rotors[0].lock_number: only for an articulated rotor"},
       {[](v1::Rotor* r) { r->set_flap(static_cast<v1::FlapModel>(7)); },
-       "case.rotors[0].flap: unknown flap model 7"},
+       "case.rotors[0].flap: unknown flap model '7' (known: rigid, articulated)"},
       {[](v1::Rotor* r) { r->mutable_airfoil_stations(1)->set_r_over_r(0.0); },
        "case.rotors[0].airfoil_stations[1].r_over_r: must be strictly increasing (got 0 after 0)"},
       {[](v1::Rotor* r) { r->mutable_airfoil_stations(0)->set_r_over_r(-0.5); },

@@ -911,7 +911,7 @@ TEST_F(FaultTest, OversizedRequestsAreRefusedBeforeAnyWork) {
   {
     v1::TrimRequest req = unsteady;
     req.mutable_case_()->mutable_rotors(0)->set_blades(1000);
-    refused(req, "case.rotors[0].blades: 1000 blades is more than the limit of 64");
+    refused(req, "case.rotors[0].blades: must be in [1, 64], got 1000");
   }
   {
     v1::TrimRequest req = unsteady;
