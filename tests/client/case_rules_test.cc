@@ -283,6 +283,34 @@ TEST(CaseRules, RulesBetweenSettingsNameFileLineAndKeyAndTheSameRuleOnTheWire) {
   }
 }
 
+// On the wire a zero is "not given" only where the default is zero (or the
+// enum's UNSPECIFIED): elsewhere it is a value, checked as one.
+TEST(CaseRules, AZeroOnTheWireIsAValueUnlessTheDefaultIsZero) {
+  v1::TrimRequest r = ValidRequest();
+  r.mutable_case_()->mutable_flight()->set_density_kg_m3(0);
+  EXPECT_EQ(WireError(r), "case.flight.density_kg_m3: must be > 0, got 0");
+  r = ValidRequest();
+  r.mutable_case_()->mutable_rotors(0)->set_blades(0);
+  EXPECT_EQ(WireError(r), "case.rotors[0].blades: must be in [1, 64], got 0");
+  r = ValidRequest();
+  r.mutable_case_()->mutable_rotors(0)->set_radius_m(0);
+  EXPECT_EQ(WireError(r), "case.rotors[0].radius_m: must be > 0, got 0");
+  // A rigid rotor's hinge_offset and lock_number at 0, rotation and flap
+  // unspecified, root_cutout 0: not given, the defaults apply.
+  r = ValidRequest();
+  v1::Rotor* rotor = r.mutable_case_()->mutable_rotors(0);
+  rotor->set_hinge_offset(0);
+  rotor->set_lock_number(0);
+  rotor->set_rotation(v1::ROTATION_UNSPECIFIED);
+  rotor->set_flap(v1::FLAP_MODEL_UNSPECIFIED);
+  rotor->set_root_cutout(0);
+  EXPECT_EQ(WireError(r), "accepted");
+  // A oneof member is given when set, also at 0 (hover).
+  r = ValidRequest();
+  r.mutable_case_()->mutable_flight()->set_advance_ratio(0);
+  EXPECT_EQ(WireError(r), "accepted");
+}
+
 TEST(CaseRules, TheParsedRequestHoldsEveryDefault) {
   v1::TrimRequest r = ValidRequest();
   EXPECT_EQ(r.case_().flight().density_kg_m3(), core::kDensity.default_value);
