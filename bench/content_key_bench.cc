@@ -30,8 +30,10 @@ v1::TrimRequest Request() {
 
 google::protobuf::RepeatedPtrField<v1::ControlValue> Controls() {
   google::protobuf::RepeatedPtrField<v1::ControlValue> out;
-  for (auto [name, deg] : {std::pair{"main.theta0", 8.1}, {"main.theta1c", -1.2},
-                           {"main.theta1s", 2.3}, {"main.shaft", 4.0}}) {
+  for (auto [name, deg] : {std::pair{"main.theta0", 8.1},
+                           {"main.theta1c", -1.2},
+                           {"main.theta1s", 2.3},
+                           {"main.shaft", 4.0}}) {
     v1::ControlValue* c = out.Add();
     c->set_name(name);
     c->set_value_deg(deg);

@@ -2,7 +2,9 @@
 
 #include <cmath>
 
+#include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
+#include "core/names.h"
 #include "setting_rules.h"
 
 namespace rotortrim::core {
@@ -96,6 +98,10 @@ std::optional<CaseSettingError> ValidateRotorSettings(const GivenCaseSettings& g
                               absl::StrCat("'", name->text,
                                            "' must not contain '.' (controls and targets are "
                                            "named ROTOR.VAR)")};
+    }
+    if (!IsPlainName(name->text)) {
+      return CaseSettingError{
+          &kRotorName, absl::StrCat("'", absl::CHexEscape(name->text), "': ", kPlainNameRule)};
     }
   }
   if (std::optional<CaseSettingError> e = ValidateLevel(CaseLevel::kRotor, given)) return e;

@@ -8,12 +8,14 @@
 #include <utility>
 
 #include "absl/strings/ascii.h"
+#include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/strip.h"
 #include "core/case_settings.h"
 #include "core/layer_settings.h"
 #include "core/model_catalogue.h"
+#include "core/names.h"
 #include "proto/convert/case_fields.h"
 #include "proto/convert/layer_fields.h"
 #include "server/trim/trim_runner.h"
@@ -534,6 +536,10 @@ absl::StatusOr<ValidatedRequest> ValidateRequest(const v1::TrimRequest& request)
                  absl::StrCat("must be within [-90, 90] (got ", c.init_deg(), ")"));
     }
     if (c.name().find('.') == std::string::npos) {
+      if (!core::IsPlainName(c.name())) {
+        return Bad(field + ".name", absl::StrCat("linked control '", absl::CHexEscape(c.name()),
+                                                 "': ", core::kPlainNameRule));
+      }
       if (c.drives_size() == 0) {
         return Bad(field + ".drives",
                    absl::StrCat("linked control '", c.name(),

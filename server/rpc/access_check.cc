@@ -7,8 +7,11 @@
 #include <openssl/x509.h>
 
 #include <memory>
+#include <optional>
 
+#include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
+#include "core/names.h"
 #include "proto/access_token.h"
 
 namespace rotortrim::server {
@@ -35,15 +38,16 @@ std::string Principal::Describe() const {
 
 namespace {
 
-// Each value of `nid` in the subject `name`, as UTF-8.
-std::vector<std::string> SubjectEntries(X509_NAME* name, int nid) {
+// Each value of `nid` in the subject `name`, as UTF-8; nullopt if one
+// cannot be decoded.
+std::optional<std::vector<std::string>> SubjectEntries(X509_NAME* name, int nid) {
   std::vector<std::string> out;
   for (int i = X509_NAME_get_index_by_NID(name, nid, -1); i >= 0;
        i = X509_NAME_get_index_by_NID(name, nid, i)) {
     ASN1_STRING* data = X509_NAME_ENTRY_get_data(X509_NAME_get_entry(name, i));
     unsigned char* utf8 = nullptr;
     const int n = ASN1_STRING_to_UTF8(&utf8, data);
-    if (n < 0) continue;
+    if (n < 0) return std::nullopt;
     out.emplace_back(reinterpret_cast<const char*>(utf8), static_cast<size_t>(n));
     OPENSSL_free(utf8);
   }
@@ -60,13 +64,23 @@ absl::StatusOr<Principal> CertificatePrincipal(const std::string& pem) {
       PEM_read_bio_X509(bio.get(), nullptr, nullptr, nullptr), X509_free);
   if (!cert) return absl::InvalidArgumentError("client certificate: not a PEM certificate");
   X509_NAME* subject = X509_get_subject_name(cert.get());
-  const std::vector<std::string> cn = SubjectEntries(subject, NID_commonName);
-  if (cn.size() != 1 || cn[0].empty()) {
+  const std::optional<std::vector<std::string>> cn = SubjectEntries(subject, NID_commonName);
+  const std::optional<std::vector<std::string>> ous =
+      SubjectEntries(subject, NID_organizationalUnitName);
+  if (!cn || !ous) {
+    return absl::InvalidArgumentError("client certificate: a subject entry cannot be decoded");
+  }
+  if (cn->size() != 1 || cn->front().empty()) {
     return absl::InvalidArgumentError(
         "client certificate: its subject must have one common name (CN), the credential's name");
   }
-  Principal p{cn[0], 0};
-  for (const std::string& ou : SubjectEntries(subject, NID_organizationalUnitName)) {
+  if (!core::IsCredentialName(cn->front())) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("client certificate CN=", absl::CHexEscape(cn->front()), ": the name ",
+                     core::kCredentialNameRule));
+  }
+  Principal p{cn->front(), 0};
+  for (const std::string& ou : *ous) {
     if (ou == "client") p.roles |= kClientRole;
     if (ou == "worker") p.roles |= kWorkerRole;
     if (ou == "admin") p.roles |= kAdminRole | kClientRole;
@@ -160,6 +174,17 @@ grpc::Status AccessCheck::Check(const grpc::ServerContextBase& ctx, Rpc rpc, Pri
       if (!p.ok()) {
         return grpc::Status(grpc::StatusCode::UNAUTHENTICATED,
                             absl::StrCat("trimd refused the ", p.status().message()));
+      }
+      // One namespace: a certificate cannot take a token credential's name
+      // (its jobs, its workers' dispatches).
+      for (const Credential& c : credentials_) {
+        if (c.name == p->name) {
+          return grpc::Status(
+              grpc::StatusCode::UNAUTHENTICATED,
+              absl::StrCat("trimd refused the client certificate CN=", p->name,
+                           ": a token file of trimd's has that name; certificates and token "
+                           "files name different credentials"));
+        }
       }
       caller = std::move(*p);
     }

@@ -9,6 +9,7 @@
 #include <optional>
 #include <random>
 
+#include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/model_catalogue.h"
@@ -168,10 +169,6 @@ absl::StatusOr<std::string> JobManager::Submit(const v1::TrimRequest& request,
     return absl::UnavailableError(
         absl::StrCat(w.message(), "; no job is accepted until then: submit again"));
   }
-  auto state = std::make_shared<JobState>();
-  // Hints only: an unknown job (another store's) gives none, and a failure
-  // to read them changes no result.
-  if (!request.hint_job_id().empty()) (void)SeedHints(request.hint_job_id(), state.get());
   v1::Job job;
   // Ids are time-sortable with 32 random bits; a collision with a known job
   // (this trimd's or the store's) draws again.
@@ -190,6 +187,10 @@ absl::StatusOr<std::string> JobManager::Submit(const v1::TrimRequest& request,
   FillControls(valid->trim, init, job.mutable_controls());
   if (absl::Status s = store_->PutJob(job); !s.ok()) return s;
   const std::string id = job.id();
+  auto state = std::make_shared<JobState>(id, job.request());
+  // Hints only: an unknown job (another store's) gives none, and a failure
+  // to read them changes no result.
+  if (!request.hint_job_id().empty()) (void)SeedHints(request.hint_job_id(), state.get());
   {
     core::MutexLock lock(&state->mu);
     state->job = std::move(job);
@@ -500,7 +501,7 @@ absl::Status JobManager::ResumeUnfinished() {
       LogEvent(LogLevel::kError, "job_failed_on_resume", {{"job", id}}, job->message());
       continue;
     }
-    auto state = std::make_shared<JobState>();
+    auto state = std::make_shared<JobState>(job->id(), job->request());
     {
       core::MutexLock lock(&state->mu);
       state->job = std::move(*job);
@@ -598,7 +599,8 @@ void JobManager::Evaluate(const std::shared_ptr<JobState>& state, std::shared_pt
                                 : absl::StatusOr<std::optional<v1::Evaluation>>(std::nullopt);
       row.ok() && row->has_value()) {
     const v1::Evaluation& r = **row;
-    if (r.status() == v1::EVALUATION_STATUS_DONE && r.content_key() == e->content_key()) {
+    if (r.status() == v1::EVALUATION_STATUS_DONE && r.content_key() == e->content_key() &&
+        !r.invalidated()) {
       v1::Evaluation copy = r;
       Finished(state, copy, r.cache_hit());
       done(ResultFromRow(r));
@@ -645,8 +647,13 @@ void JobManager::Evaluate(const std::shared_ptr<JobState>& state, std::shared_pt
     if (it != inflight_.end()) {
       it->second.push_back([this, state, e, done](absl::StatusOr<v1::EvaluationResult> r,
                                                   const std::string& leader) {
-        if (!r.ok() && r.status().code() == absl::StatusCode::kCancelled && !state->cancel) {
-          Dispatch(state, e, done);  // the leader's job was cancelled, not ours
+        // The leader's dispatch ended without a result of the model's own
+        // (its job cancelled, or its attempts or deadline, which are its job's
+        // settings, used up): this point tries for itself. A failure the
+        // model reported as final is this point's too.
+        if (!r.ok() && !state->cancel && !shutdown_ &&
+            r.status().code() != absl::StatusCode::kFailedPrecondition) {
+          Dispatch(state, e, done);
           return;
         }
         if (r.ok()) {
@@ -856,6 +863,19 @@ void JobManager::Dispatch(const std::shared_ptr<JobState>& state, std::shared_pt
       return;
     }
     e->set_finished_unix_us(NowUs());
+    if (r.ok()) {
+      // A worker's result names only the case's rotors.
+      for (const v1::RotorLoads& rl : r->rotor_loads()) {
+        const auto& rotors = state->request().case_().rotors();
+        if (std::none_of(rotors.begin(), rotors.end(),
+                         [&](const v1::Rotor& ro) { return ro.name() == rl.rotor(); })) {
+          r = absl::DataLossError(absl::StrCat("worker ", w.name(), " returned loads of rotor '",
+                                               absl::CHexEscape(rl.rotor()),
+                                               "', which the case does not have"));
+          break;
+        }
+      }
+    }
     if (!w.name().empty()) {
       e->set_worker(w.name());
       e->set_worker_credential(w.credential());

@@ -63,14 +63,16 @@ class JobManager {
 
  private:
   struct JobState {
+    JobState(std::string job_id, v1::TrimRequest job_request)
+        : id_(std::move(job_id)), request_(std::move(job_request)) {}
     core::Mutex mu;
     std::condition_variable cv;          // any event (watchers of every event)
     std::condition_variable summary_cv;  // iteration, layer and job events
     v1::Job job ABSL_GUARDED_BY(mu);
-    // The job's id and request: set before the state is shared and never
-    // changed, so read without the lock.
-    const std::string& id() const ABSL_NO_THREAD_SAFETY_ANALYSIS { return job.id(); }
-    const v1::TrimRequest& request() const ABSL_NO_THREAD_SAFETY_ANALYSIS { return job.request(); }
+    // The job's id and request, copies that never change: read without the
+    // lock (`job` is replaced under it when the job ends).
+    const std::string& id() const { return id_; }
+    const v1::TrimRequest& request() const { return request_; }
     std::vector<v1::JobEvent> events ABSL_GUARDED_BY(mu);
     // Indices into `events` of the summary kinds.
     std::vector<size_t> summary_events ABSL_GUARDED_BY(mu);
@@ -96,6 +98,10 @@ class JobManager {
     // Per layer, the longest compute time of its finished evaluations: what
     // the next one is expected to take (EvalTask::expected_seconds).
     std::map<int, double> longest_compute_s ABSL_GUARDED_BY(mu);
+
+   private:
+    const std::string id_;
+    const v1::TrimRequest request_;
   };
 
   using Completion = std::function<void(absl::StatusOr<v1::EvaluationResult>)>;

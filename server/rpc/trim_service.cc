@@ -50,10 +50,15 @@ grpc::Status TrimService::SubmitTrim(grpc::ServerContext* ctx, const v1::TrimReq
   if (grpc::Status a = access_.Check(*ctx, Rpc::kSubmitTrim, &who); !a.ok()) return a;
   if (!req->hint_job_id().empty()) {
     // Hints come from that job's evaluations: a client's own jobs only.
-    if (absl::StatusOr<v1::Job> hint = jobs_->Get(req->hint_job_id()); hint.ok()) {
+    absl::StatusOr<v1::Job> hint = jobs_->Get(req->hint_job_id());
+    if (hint.ok()) {
       if (grpc::Status o = CheckOwner(who, *hint); !o.ok()) {
         return grpc::Status(o.error_code(), absl::StrCat("hint_job_id: ", o.error_message()));
       }
+    } else if (!absl::IsNotFound(hint.status()) && !who.ActsOnEveryJob()) {
+      // Its owner cannot be told: no hints from it.
+      return ToGrpc(absl::UnavailableError(
+          absl::StrCat("hint_job_id: job ", req->hint_job_id(), ": ", hint.status().message())));
     }
   }
   absl::StatusOr<std::string> id = jobs_->Submit(*req, who.name);

@@ -108,7 +108,8 @@ int64_t WorkerPool::Register(const v1::WorkerHello& hello, const std::string& pe
     for (auto it = awaiting_.begin(); it != awaiting_.end();) {
       const bool holds = std::any_of(hello.held().begin(), hello.held().end(),
                                      [&](auto& h) { return h.evaluation_id() == it->first; });
-      if (holds || it->second.q.task.reattach->worker != w.info.name()) {
+      if (holds || it->second.q.task.reattach->worker != w.info.name() ||
+          it->second.q.task.reattach->worker_credential != w.info.credential()) {
         ++it;
         continue;
       }
@@ -194,8 +195,12 @@ void WorkerPool::EndQueuedLocked(Queued q, Worker* w, v1::WorkerInfo info, int64
                          info.name(), " (attempt ", counted, " of ", options_.max_attempts, ")",
                          message.empty() ? "" : ": ", message,
                          retry ? "" : " (not retried: the model reported the failure as final)");
-  const absl::Status status =
-      outcome == "cancelled" ? absl::CancelledError(why) : absl::UnavailableError(why);
+  // Cancelled; FailedPrecondition when the model reported the failure as
+  // final (another dispatch would fail the same way); Unavailable otherwise
+  // (lost, past its deadline, failed: its attempts are used up).
+  const absl::Status status = outcome == "cancelled" ? absl::CancelledError(why)
+                              : retry                ? absl::UnavailableError(why)
+                                                     : absl::FailedPreconditionError(why);
   d.calls.push_back([cb = std::move(q.task.on_done), status, info] { cb(status, info); });
 }
 
@@ -215,6 +220,7 @@ void WorkerPool::CompleteLocked(Queued q, const v1::WorkerInfo& info, int64_t di
 void WorkerPool::ReleaseLocked(Queued q, const std::string& why, Deferred& d) {
   v1::WorkerInfo info;
   info.set_name(q.task.reattach->worker);
+  info.set_credential(q.task.reattach->worker_credential);
   const int64_t since = q.task.reattach->dispatched_us;
   EndQueuedLocked(std::move(q), nullptr, info, since, "lost", why, d, /*retry=*/true);
 }
@@ -224,6 +230,7 @@ void WorkerPool::AdoptLocked(Worker& w, Queued q, int attempt, int64_t dispatche
   w.busy = true;
   w.current = std::move(q);
   w.current.attempts = std::max(w.current.attempts, attempt);
+  w.current.credentials.insert(w.info.credential());
   const int64_t held_us = std::max<int64_t>(0, NowUs() - dispatched_us);
   w.started = Clock::now() - std::chrono::microseconds(held_us);  // the deadline runs on
   w.dispatched_us = dispatched_us;
@@ -270,8 +277,13 @@ void WorkerPool::OnUnmatchedResultLocked(Worker& w, const v1::EvaluationResult& 
   if (!result.ok()) return;  // a failed earlier dispatch: the current one goes on
   // Queued again (its dispatch was lost) or dispatched again elsewhere: the
   // earlier dispatch's answer ends it.
+  // Only from a credential it was dispatched to.
+  const auto dispatched_to_it = [&](const Queued& q) {
+    return q.credentials.count(w.info.credential()) > 0 ||
+           (q.task.reattach && q.task.reattach->worker_credential == w.info.credential());
+  };
   for (auto it = queue_.begin(); it != queue_.end(); ++it) {
-    if (!same(it->task.assignment)) continue;
+    if (!same(it->task.assignment) || !dispatched_to_it(*it)) continue;
     Queued q = std::move(*it);
     queue_.erase(it);
     w.info.set_evaluations_done(w.info.evaluations_done() + 1);
@@ -279,7 +291,9 @@ void WorkerPool::OnUnmatchedResultLocked(Worker& w, const v1::EvaluationResult& 
     return;
   }
   for (auto& [other_id, other] : workers_) {
-    if (!other.busy || !same(other.current.task.assignment)) continue;
+    if (!other.busy || !same(other.current.task.assignment) || !dispatched_to_it(other.current)) {
+      continue;
+    }
     d.sends.push_back({other.send, CancellationOf(other), other.info, 0, nullptr});
     Queued q = std::move(other.current);
     other.busy = false;
@@ -480,7 +494,8 @@ void WorkerPool::SubmitLocked(Queued q, Deferred& d) {
   if (q.task.reattach) {
     q.attempts = std::max(q.attempts, q.task.reattach->attempt);
     const bool back_without_it = std::any_of(workers_.begin(), workers_.end(), [&](auto& kv) {
-      return kv.second.info.name() == q.task.reattach->worker;
+      return kv.second.info.name() == q.task.reattach->worker &&
+             kv.second.info.credential() == q.task.reattach->worker_credential;
     });
     if (back_without_it) {
       ReleaseLocked(std::move(q), "its worker reconnected without it", d);
@@ -631,6 +646,7 @@ void WorkerPool::MatchLocked(Deferred& d) {
           "rotortrim_dispatch_latency_seconds", Labels({{"model", w.current.task.model}}),
           std::chrono::duration<double>(Clock::now() - w.current.queued_at).count());
       ++w.current.attempts;
+      w.current.credentials.insert(w.info.credential());
       w.started = Clock::now();
       w.dispatched_us = NowUs();
       w.info.set_busy(true);

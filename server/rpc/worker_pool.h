@@ -152,6 +152,10 @@ class WorkerPool {
     int attempts = 0;         // dispatches already used
     int handed_back = 0;      // of those, handed back by draining workers: not counted
     std::set<int64_t> tried;  // workers whose dispatch of it ended
+    // The credentials of the workers it was dispatched to (and, resumed, the
+    // one it was dispatched to before the restart): only they may deliver
+    // it other than as its current dispatch.
+    std::set<std::string> credentials;
     std::chrono::steady_clock::time_point queued_at;  // last put in the queue
   };
   struct Worker {

@@ -303,7 +303,8 @@ std::string ControlsJson(const v1::Evaluation& e) {
 constexpr const char* kEvalColumns =
     "id, job_id, layer, iteration, point, model, status, controls, cfx, cfy, cfz, cmx, cmy, cmz, "
     "rotor_loads, worker, message, dispatched_us, finished_us, compute_s, seq, model_settings, "
-    "build_id, content_key, cache_hit, source_id, attempts, result_sha256, worker_credential";
+    "build_id, content_key, cache_hit, source_id, attempts, result_sha256, worker_credential, "
+    "invalidated";
 
 // SHA-256 of a finished result as stored: the six coefficients' bit
 // patterns (little-endian) and the per-rotor blob.
@@ -367,6 +368,7 @@ v1::Evaluation EvalFromRow(const Stmt& s) {
   e.set_source_evaluation_id(s.Text(25));
   e.set_attempts(static_cast<int>(s.Int(26)));
   e.set_worker_credential(s.Text(28));
+  e.set_invalidated(s.Int(29) != 0);
   return e;
 }
 
@@ -553,6 +555,11 @@ absl::Status RebuildEvaluationTable(sqlite3* db) {
 // Records that evaluation_table needs a column for this control or rotor
 // (kind "control" or "rotor"); recreates the view when it is new.
 absl::Status NoteViewColumn(sqlite3* db, const char* kind, const std::string& name) {
+  // The view's SQL names its columns: only names of printable ASCII get one
+  // (the request validator allows no other; a worker's result could).
+  for (char c : name) {
+    if (c < 0x20 || c > 0x7e) return absl::OkStatus();
+  }
   Stmt s(db, "INSERT OR IGNORE INTO view_columns (kind, name) VALUES (?1, ?2)");
   if (auto st = s.status(); !st.ok()) return st;
   s.Bind(1, std::string(kind)).Bind(2, name);
@@ -968,7 +975,7 @@ absl::Status EvaluationStore::RecordDispatched(const v1::Evaluation& ev) {
            "worker_credential) "
            "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16) "
            "ON CONFLICT(id) DO UPDATE SET status=?8, worker=?10, dispatched_us=?11, attempts=?15, "
-           "worker_credential=?16");
+           "worker_credential=?16, invalidated=0");
     if (auto st = s.status(); !st.ok()) return st;
     s.Bind(1, e.id()).Bind(2, e.job_id()).Bind(3, e.layer()).Bind(4, e.iteration());
     s.Bind(5, e.point()).Bind(6, e.model()).Bind(7, SettingsJson(e));

@@ -160,6 +160,12 @@ TEST(ValidateRequest, RejectsBadLinksAndTargetsNamingTheField) {
   const std::vector<Case> cases = {
       {[](v1::TrimRequest* r) { r->mutable_controls(0)->clear_drives(); },
        "controls[0].drives: linked control 'shaft' drives nothing"},
+      // Names become store columns, log fields and table cells.
+      {[](v1::TrimRequest* r) { r->mutable_controls(0)->set_name(std::string("sh\0ort", 6)); },
+       "controls[0].name: linked control 'sh\\x00ort': must be 1 to 64 letters, digits, '_' or "
+       "'-'"},
+      {[](v1::TrimRequest* r) { r->mutable_case_()->mutable_rotors(0)->set_name("up per"); },
+       "case.rotors[0].name: 'up per': must be 1 to 64 letters, digits, '_' or '-'"},
       {[](v1::TrimRequest* r) { r->mutable_controls(0)->set_drives(1, "upper.shaft"); },
        "controls[0].drives[1]: 'upper.shaft' given twice"},
       {[](v1::TrimRequest* r) { r->mutable_controls(0)->set_drives(1, "tail.shaft"); },

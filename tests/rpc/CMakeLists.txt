@@ -12,3 +12,7 @@ add_test(NAME event_log_test COMMAND event_log_test)
 add_executable(job_manager_test job_manager_test.cc)
 target_link_libraries(job_manager_test PRIVATE rotortrim_rpc GTest::gtest_main)
 add_test(NAME job_manager_test COMMAND job_manager_test)
+
+add_executable(credential_files_test credential_files_test.cc)
+target_link_libraries(credential_files_test PRIVATE rotortrim_rpc GTest::gtest_main)
+add_test(NAME credential_files_test COMMAND credential_files_test)

@@ -42,8 +42,8 @@ v1::Loads LinearLoads(const v1::Assignment& a) {
 class ScriptedWorker {
  public:
   ScriptedWorker(WorkerPool* pool, const std::string& name, bool held = false,
-                 int answer_limit = -1)
-      : pool_(pool), held_(held), answer_limit_(answer_limit) {
+                 int answer_limit = -1, std::string rotor = "main")
+      : pool_(pool), held_(held), answer_limit_(answer_limit), rotor_(std::move(rotor)) {
     v1::WorkerHello hello;
     hello.set_name(name);
     hello.set_ranks(1);
@@ -114,6 +114,9 @@ class ScriptedWorker {
       r.set_content_key(a.content_key());
       r.set_ok(true);
       *r.mutable_loads() = LinearLoads(a);
+      v1::RotorLoads* rl = r.add_rotor_loads();
+      rl->set_rotor(rotor_);
+      *rl->mutable_loads() = r.loads();
       pool_->OnResult(id_, r);
       lock.lock();
     }
@@ -129,6 +132,7 @@ class ScriptedWorker {
   int answered_ = 0;
   bool held_;
   const int answer_limit_;
+  const std::string rotor_;  // the rotor its results name
   bool stop_ = false;
   std::thread thread_;
 };
@@ -285,6 +289,54 @@ TEST_F(JobManagerTest, AResumedJobReplaysItsFinishedEvaluations) {
   ASSERT_EQ(resumed.status(), v1::JOB_STATUS_CONVERGED) << resumed.message();
   EXPECT_NEAR(ControlDeg(resumed, "main.theta0"), 7.0, 1e-6);
   EXPECT_EQ(worker.received(), resumed.evaluations() - kFinishedBefore);
+}
+
+// A result naming a rotor the case does not have (a bad worker; here with a
+// NUL byte, which once wedged the store's writer) fails the evaluation with
+// the reason and is not stored as a result; the store stays writable and the
+// next job converges.
+TEST_F(JobManagerTest, AResultForARotorTheCaseDoesNotHaveFailsAndTheStoreGoesOn) {
+  {
+    ScriptedWorker bad(pool_.get(), "bad", false, -1, std::string("ma\0in", 5));
+    const v1::Job failed = WaitEnded(Submit(Request(0.006)));
+    EXPECT_EQ(failed.status(), v1::JOB_STATUS_FAILED);
+    EXPECT_NE(failed.message().find("worker bad returned loads of rotor 'ma\\x00in', which the "
+                                    "case does not have"),
+              std::string::npos)
+        << failed.message();
+  }
+  EXPECT_TRUE(store_->WriteError().ok()) << store_->WriteError();
+  ScriptedWorker good(pool_.get(), "good");
+  EXPECT_EQ(WaitEnded(Submit(Request(0.005))).status(), v1::JOB_STATUS_CONVERGED);
+  EXPECT_TRUE(store_->WriteError().ok());
+}
+
+// A resumed job does not replay its own evaluations that were invalidated
+// meanwhile: they are computed again.
+TEST_F(JobManagerTest, AResumedJobComputesItsInvalidatedEvaluationsAgain) {
+  constexpr int kFinishedBefore = 3;
+  std::string id;
+  {
+    ScriptedWorker worker(pool_.get(), "w1", /*held=*/false, kFinishedBefore);
+    id = Submit(Request(0.007));
+    worker.WaitReceived(kFinishedBefore + 1);
+    store_->Flush();
+    jobs_->Shutdown();
+    jobs_.reset();
+    pool_->Shutdown();
+  }
+  jobs_.reset();
+  pool_.reset();
+  store_.reset();
+  OpenStore();
+  store::InvalidateFilter f;
+  f.job_id = id;
+  ASSERT_EQ(store_->Invalidate(f)->invalidated, kFinishedBefore);
+  ScriptedWorker worker(pool_.get(), "w1");
+  ASSERT_TRUE(jobs_->ResumeUnfinished().ok());
+  const v1::Job resumed = WaitEnded(id);
+  ASSERT_EQ(resumed.status(), v1::JOB_STATUS_CONVERGED) << resumed.message();
+  EXPECT_EQ(worker.received(), resumed.evaluations());  // none replayed
 }
 
 TEST_F(JobManagerTest, AJobRecordsItsOwnerAndItsEvaluationsTheWorkersCredential) {

@@ -440,6 +440,12 @@ TEST(WorkerPoolTest, AResumedDispatchIsNotTakenOverByAWorkerOfAnotherCredential)
   pool.OnResult(impostor.id, KeyedResult("JOB-1", 1, true));
   EXPECT_FALSE(out.result.has_value());
   EXPECT_EQ(Find(pool, "w")->credential(), "rogue");
+  // Nor does one of the original name holding nothing release it to be
+  // dispatched again (which would count a lost attempt).
+  RecordingWorker namesake;
+  namesake.credential = "rogue";
+  namesake.Connect(pool, "w");
+  EXPECT_EQ(namesake.Count(), 0u);
 
   RecordingWorker genuine;
   genuine.held = {Held("JOB-1", 1, false)};

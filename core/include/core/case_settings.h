@@ -103,12 +103,13 @@ inline constexpr CaseSetting kSpeedOfSound{.level = CaseLevel::kFlight,
 
 // --- rotor ----------------------------------------------------------------
 
-inline constexpr CaseSetting kRotorName{.level = CaseLevel::kRotor,
-                                        .key = "name",
-                                        .field = "name",
-                                        .kind = SettingKind::kSpecial,
-                                        .required = true,
-                                        .doc = "non-empty, no `.`, unique among the rotors"};
+inline constexpr CaseSetting kRotorName{
+    .level = CaseLevel::kRotor,
+    .key = "name",
+    .field = "name",
+    .kind = SettingKind::kSpecial,
+    .required = true,
+    .doc = "1 to 64 letters, digits, `_` or `-`, unique among the rotors"};
 inline constexpr CaseSetting kBlades{.level = CaseLevel::kRotor,
                                      .key = "blades",
                                      .field = "blades",
