@@ -143,30 +143,11 @@ std::string CaseSettingsTable(CaseLevel level) {
     std::string def(s->default_doc);
     if (def.empty() && s->required) def = "required";
     if (def.empty()) {
-      switch (s->kind) {
-        case SettingKind::kNumber:
-        case SettingKind::kInteger:
-          def = Number(s->default_value);
-          break;
-        case SettingKind::kBool:
-          def = s->default_value != 0 ? "`true`" : "`false`";
-          break;
-        case SettingKind::kChoice:
-          def = absl::StrCat("`", A(s->DefaultChoice()), "`");
-          break;
-        case SettingKind::kSpecial:
-          def = "–";
-          break;
-      }
+      def = s->kind == SettingKind::kSpecial
+                ? "–"
+                : rules::DefaultText(s->kind, s->default_value, s->DefaultChoice());
     }
-    std::string rule;
-    const std::string range = RuleText(*s);
-    if (s->kind == SettingKind::kBool) {
-      absl::StrAppend(&rule, "`true` or `false`: ");
-    } else if (!range.empty()) {
-      absl::StrAppend(&rule, range, ": ");
-    }
-    absl::StrAppend(&rule, A(s->doc));
+    const std::string rule = rules::RuleAndDoc(rules::RuleOf(*s), s->doc);
     absl::StrAppend(&out, "| `", A(s->key), "` | ", s->unit.empty() ? "–" : A(s->unit), " | ",
                     rules::Cell(def), " | ", rules::Cell(rule), " |\n");
   }

@@ -140,34 +140,16 @@ std::string LayerSettingsTable() {
   std::string out = "| key | unit | default | rule |\n|---|---|---|---|\n";
   for (const LayerSetting* s : kLayerSettings) {
     if (!s->InCaseFiles()) continue;
-    std::string def;
-    switch (s->kind) {
-      case SettingKind::kNumber:
-      case SettingKind::kInteger:
-        def = Number(s->default_value);
-        if (s->default_external == s->default_external) {
-          absl::StrAppend(&def, "; `external`: ", Number(s->default_external));
-        }
-        break;
-      case SettingKind::kBool:
-        def = s->default_value != 0 ? "`true`" : "`false`";
-        break;
-      case SettingKind::kChoice:
-        def = absl::StrCat("`", A(s->DefaultChoice()), "`");
-        break;
-      case SettingKind::kSpecial:
-        def = std::string(s->default_doc);
-        break;
+    std::string def = s->kind == SettingKind::kSpecial
+                          ? std::string(s->default_doc)
+                          : rules::DefaultText(s->kind, s->default_value, s->DefaultChoice());
+    if ((s->kind == SettingKind::kNumber || s->kind == SettingKind::kInteger) &&
+        s->default_external == s->default_external) {
+      absl::StrAppend(&def, "; `external`: ", Number(s->default_external));
     }
     std::string rule;
     if (s->models != kAllModels) absl::StrAppend(&rule, ModelList(s->models), " only; ");
-    const std::string range = RuleText(*s);
-    if (s->kind == SettingKind::kBool) {
-      absl::StrAppend(&rule, "`true` or `false`: ");
-    } else if (!range.empty()) {
-      absl::StrAppend(&rule, range, ": ");
-    }
-    absl::StrAppend(&rule, A(s->doc));
+    absl::StrAppend(&rule, rules::RuleAndDoc(rules::RuleOf(*s), s->doc));
     absl::StrAppend(&out, "| `", A(s->key), "` | ", s->unit.empty() ? "–" : A(s->unit), " | ",
                     Cell(def), " | ", Cell(rule), " |\n");
   }

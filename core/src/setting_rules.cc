@@ -97,4 +97,25 @@ std::string Cell(std::string_view text) {
   return out;
 }
 
+std::string DefaultText(SettingKind kind, double value, std::string_view choice) {
+  switch (kind) {
+    case SettingKind::kNumber:
+    case SettingKind::kInteger:
+      return Number(value);
+    case SettingKind::kBool:
+      return value != 0 ? "`true`" : "`false`";
+    case SettingKind::kChoice:
+      return absl::StrCat("`", A(choice), "`");
+    case SettingKind::kSpecial:
+      break;
+  }
+  return "";
+}
+
+std::string RuleAndDoc(const ValueRule& r, std::string_view doc) {
+  if (r.kind == SettingKind::kBool) return absl::StrCat("`true` or `false`: ", A(doc));
+  const std::string range = Text(r);
+  return range.empty() ? std::string(doc) : absl::StrCat(range, ": ", A(doc));
+}
+
 }  // namespace rotortrim::core::rules

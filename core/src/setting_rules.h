@@ -42,4 +42,12 @@ std::string Text(const ValueRule& r);
 // `text` as a Markdown table cell (a '|' would end the cell).
 std::string Cell(std::string_view text);
 
+// A docs table's default cell for a setting of `kind` whose default is
+// `value` (numbers, booleans) or `choice` (choices); empty for kSpecial,
+// whose default the catalogue words itself.
+std::string DefaultText(SettingKind kind, double value, std::string_view choice);
+
+// A docs table's rule cell: "`true` or `false`: DOC", "RANGE: DOC" or DOC.
+std::string RuleAndDoc(const ValueRule& r, std::string_view doc);
+
 }  // namespace rotortrim::core::rules
