@@ -6,7 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <numbers>
 
 #include "absl/strings/match.h"
@@ -14,6 +17,7 @@
 #include "worker/solvers/openfoam/foam_field.h"
 #include "worker/solvers/openfoam/foam_log.h"
 #include "worker/solvers/openfoam/loads.h"
+#include "worker/solvers/openfoam/warm_start.h"
 
 namespace rotortrim::openfoam {
 namespace {
@@ -315,6 +319,54 @@ TEST(OpenFoamLoads, IntegratesTheForceDensityAndNormalizesInTheWindFrame) {
   // Hub 2 m starboard: CMZ = (-0.6125 + 2 * 3.675) / (q R) (docs/conventions.md).
   EXPECT_NEAR(c.total.cmz, (-0.6125 + 2 * 3.675) / (q * r.radius_m), 1e-15);
   EXPECT_FALSE(IntegrateForce({0, 0, 0}, {1, 2}, {0, 0, 0}, 1).ok());
+}
+
+// The saved solutions stay within their bound: the least recently used go
+// first, never the one just saved, never one in use, and unfinished saves
+// older than a day go too.
+TEST(WarmStart, SavedSolutionsAreKeptWithinTheirBoundLeastRecentlyUsedFirst) {
+  namespace fs = std::filesystem;
+  char tmpl[] = "/tmp/rotortrim-warm-XXXXXX";
+  ASSERT_NE(mkdtemp(tmpl), nullptr);
+  const fs::path dir = tmpl;
+  const auto now = fs::file_time_type::clock::now();
+  // Five saved solutions of 1 MB each, last used 5, 4, 3, 2 and 1 hours ago.
+  for (int i = 0; i < 5; ++i) {
+    const fs::path d = dir / ("eval-" + std::to_string(i));
+    fs::create_directories(d);
+    std::ofstream(d / "U") << std::string(1'000'000 - 8, 'u');
+    std::ofstream(d / "mesh.key") << "meshkey!";
+    fs::last_write_time(d / "mesh.key", now - std::chrono::hours(5 - i));
+  }
+  fs::create_directories(dir / ".eval-9.123");  // an adapter died while saving
+  fs::last_write_time(dir / ".eval-9.123", now - std::chrono::hours(30));
+  // eval-0 (the oldest) was just saved: it stays; the next two oldest go.
+  const PruneSummary p = PruneSaved(dir.string(), 3'000'000, "eval-0");
+  EXPECT_EQ(p.removed, 2);
+  EXPECT_EQ(p.freed_bytes, 2'000'000);
+  EXPECT_EQ(p.kept_bytes, 3'000'000);
+  EXPECT_TRUE(fs::exists(dir / "eval-0"));
+  EXPECT_FALSE(fs::exists(dir / "eval-1"));
+  EXPECT_FALSE(fs::exists(dir / "eval-2"));
+  EXPECT_TRUE(fs::exists(dir / "eval-3"));
+  EXPECT_TRUE(fs::exists(dir / "eval-4"));
+  EXPECT_FALSE(fs::exists(dir / ".eval-9.123"));
+  // A start from eval-3 marks it used: with a bound of one solution, eval-4
+  // (older now) goes, and eval-3, used within the last 10 minutes, stays.
+  fs::create_directories(dir / "zero");
+  std::ofstream(dir / "zero" / "U") << "cold";
+  bool restored = false;
+  std::string why;
+  ASSERT_TRUE(
+      RestoreFields(dir.string(), "eval-3", "meshkey!", (dir / "zero").string(), &restored, &why)
+          .ok());
+  EXPECT_TRUE(restored) << why;
+  const PruneSummary q = PruneSaved(dir.string(), 1'000'000, "eval-0");
+  EXPECT_EQ(q.removed, 1);
+  EXPECT_FALSE(fs::exists(dir / "eval-4"));
+  EXPECT_TRUE(fs::exists(dir / "eval-3"));
+  EXPECT_EQ(q.kept_bytes, 2'000'000);  // above the bound: nothing more may go
+  fs::remove_all(dir);
 }
 
 }  // namespace

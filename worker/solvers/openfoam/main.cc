@@ -16,6 +16,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -24,6 +25,7 @@
 #include <sstream>
 #include <string>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "proto/build_info.h"
@@ -69,8 +71,11 @@ std::string LatestTime(const fs::path& dir) {
 class Evaluation {
  public:
   Evaluation(const rotortrim::v1::ExternalRequest& request, const std::string& workdir,
-             const std::string& warm_dir)
-      : request_(request), case_dir_(fs::path(workdir) / "case"), warm_dir_(warm_dir) {}
+             const std::string& warm_dir, double warm_max_gb)
+      : request_(request),
+        case_dir_(fs::path(workdir) / "case"),
+        warm_dir_(warm_dir),
+        warm_max_gb_(warm_max_gb) {}
 
   // Runs the evaluation; the result (loads or error) is in `result`.
   // Returns a non-OK status only for what is not the evaluation's failure:
@@ -84,6 +89,7 @@ class Evaluation {
   const rotortrim::v1::ExternalRequest& request_;
   fs::path case_dir_;
   std::string warm_dir_;
+  double warm_max_gb_;
   of::FoamInstall foam_;
 };
 
@@ -315,6 +321,16 @@ absl::Status Evaluation::Run(rotortrim::v1::ExternalResult* result) {
       !s.ok()) {
     std::cerr << "trim-openfoam: warning: fields not saved for warm starts: " << s.message()
               << "\n";
+  } else {
+    const of::PruneSummary pruned = of::PruneSaved(
+        warm_dir_, static_cast<int64_t>(warm_max_gb_ * 1e9), request_.evaluation_id());
+    if (pruned.removed > 0) {
+      std::cerr << absl::StrFormat(
+          "trim-openfoam: warm starts: removed the %d least recently used saved solutions "
+          "(%.1f MB) of %s to stay within %g GB (%.1f MB kept)\n",
+          pruned.removed, pruned.freed_bytes / 1e6, warm_dir_, warm_max_gb_,
+          pruned.kept_bytes / 1e6);
+    }
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -338,6 +354,19 @@ int main(int argc, char** argv) {
   app.add_option("--warm-dir", warm_flag,
                  "where converged fields are saved for warm starts (default: "
                  "$ROTORTRIM_OPENFOAM_WARM_DIR, else $TMPDIR/trim-openfoam)");
+  double warm_max_gb = of::kDefaultWarmMaxGb;
+  if (const char* e = std::getenv("ROTORTRIM_OPENFOAM_WARM_MAX_GB"); e && *e) {
+    if (!absl::SimpleAtod(e, &warm_max_gb) || !(warm_max_gb >= 0) || warm_max_gb > 1e6) {
+      std::cerr << "trim-openfoam: ROTORTRIM_OPENFOAM_WARM_MAX_GB=" << e
+                << ": must be a number of GB in [0, 1e6]\n";
+      return 2;
+    }
+  }
+  app.add_option("--warm-max-gb", warm_max_gb,
+                 "the saved solutions' total size bound, GB: the least recently used are removed "
+                 "(env ROTORTRIM_OPENFOAM_WARM_MAX_GB)")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   of::InstallTerminationHandler();
 
@@ -352,7 +381,7 @@ int main(int argc, char** argv) {
                                ? std::string(".")
                                : fs::path(result_path).parent_path().string());
   rotortrim::v1::ExternalResult result;
-  Evaluation evaluation(*request, workdir, of::WarmDir(warm_flag));
+  Evaluation evaluation(*request, workdir, of::WarmDir(warm_flag), warm_max_gb);
   if (absl::Status s = evaluation.Run(&result); !s.ok()) {
     std::cerr << "trim-openfoam: " << s.message() << "\n";
     return absl::IsCancelled(s) ? 143 : 3;

@@ -2,10 +2,12 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 
@@ -91,8 +93,58 @@ absl::Status RestoreFields(const std::string& warm_dir, const std::string& id,
     fs::copy_file(src / f, fs::path(zero_dir) / f, fs::copy_options::overwrite_existing, ec);
     if (ec) return absl::UnavailableError(absl::StrCat((src / f).string(), ": ", ec.message()));
   }
+  // A use: the least recently used saved solutions are pruned first.
+  fs::last_write_time(src / kKeyFile, fs::file_time_type::clock::now(), ec);
   *restored = true;
   return absl::OkStatus();
+}
+
+PruneSummary PruneSaved(const std::string& warm_dir, int64_t max_bytes, const std::string& keep_id,
+                        std::chrono::seconds recent) {
+  struct Saved {
+    fs::path path;
+    fs::file_time_type used;
+    int64_t bytes = 0;
+  };
+  PruneSummary summary;
+  std::vector<Saved> saved;
+  const auto now = fs::file_time_type::clock::now();
+  std::error_code ec;
+  fs::directory_iterator it(warm_dir, ec), end;
+  for (; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    std::error_code entry_ec;
+    if (!name.empty() && name[0] == '.') {
+      // An unfinished save (".ID.PID") of an adapter that died.
+      const auto t = fs::last_write_time(it->path(), entry_ec);
+      if (!entry_ec && now - t > std::chrono::hours(24)) fs::remove_all(it->path(), entry_ec);
+      continue;
+    }
+    const fs::path key = it->path() / kKeyFile;
+    const auto used = fs::last_write_time(key, entry_ec);
+    if (entry_ec) continue;  // not a saved solution
+    Saved s{it->path(), used, 0};
+    for (const auto& f : fs::directory_iterator(it->path(), entry_ec)) {
+      std::error_code size_ec;
+      const auto n = fs::file_size(f.path(), size_ec);
+      if (!size_ec) s.bytes += static_cast<int64_t>(n);
+    }
+    summary.kept_bytes += s.bytes;
+    saved.push_back(std::move(s));
+  }
+  std::sort(saved.begin(), saved.end(),
+            [](const Saved& a, const Saved& b) { return a.used < b.used; });
+  for (const Saved& s : saved) {
+    if (summary.kept_bytes <= max_bytes) break;
+    if (s.path.filename() == keep_id || now - s.used < recent) continue;
+    std::error_code rm_ec;
+    fs::remove_all(s.path, rm_ec);
+    if (rm_ec) continue;
+    ++summary.removed;
+    summary.freed_bytes += s.bytes;
+    summary.kept_bytes -= s.bytes;
+  }
+  return summary;
 }
 
 }  // namespace rotortrim::openfoam

@@ -3,6 +3,8 @@
 // mesh starts from the fields of its `nearest` evaluation.
 #pragma once
 
+#include <chrono>
+#include <cstdint>
 #include <string>
 
 #include "absl/status/status.h"
@@ -24,5 +26,22 @@ absl::Status SaveFields(const std::string& warm_dir, const std::string& id,
 absl::Status RestoreFields(const std::string& warm_dir, const std::string& id,
                            const std::string& mesh_key, const std::string& zero_dir, bool* restored,
                            std::string* why);
+
+// The default bound on the saved solutions' total size (--warm-max-gb).
+inline constexpr double kDefaultWarmMaxGb = 20;
+
+struct PruneSummary {
+  int removed = 0;          // saved solutions removed
+  int64_t freed_bytes = 0;  // their size
+  int64_t kept_bytes = 0;   // what stays
+};
+
+// Keeps the saved solutions in `warm_dir` within `max_bytes`: removes the
+// least recently used ones first (saved, or started from: RestoreFields
+// marks a use), never `keep_id` and never one used within `recent` (another
+// adapter may be copying it). Also removes unfinished saves older than a
+// day. Errors on single entries are skipped: the next prune retries them.
+PruneSummary PruneSaved(const std::string& warm_dir, int64_t max_bytes, const std::string& keep_id,
+                        std::chrono::seconds recent = std::chrono::minutes(10));
 
 }  // namespace rotortrim::openfoam
