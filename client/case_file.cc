@@ -28,6 +28,7 @@
 #include "core/layer_settings.h"
 #include "core/model_catalogue.h"
 #include "core/scalar_text.h"
+#include "core/trim_problem.h"
 #include "proto/convert/case_convert.h"
 #include "proto/convert/case_fields.h"
 #include "proto/convert/layer_fields.h"
@@ -57,15 +58,7 @@ std::optional<ControlCharacter> FirstControlCharacter(std::string_view text) {
 namespace fs = std::filesystem;
 using rotortrim::v1::TrimRequest;
 
-constexpr const char* kControlVars[] = {"shaft", "theta0", "theta1c", "theta1s"};
-constexpr const char* kLoads[] = {"CFX", "CFY", "CFZ", "CMX", "CMY", "CMZ"};
 constexpr const char* kBuiltinAirfoils[] = {"naca0012"};
-
-// Defaults (documented in docs/case_file.md).
-constexpr double kDefaultForceTolerance = 1e-6;
-constexpr double kDefaultMomentTolerance = 1e-7;
-// Bounds shared with the server-side validation (proto/convert).
-constexpr double kMaxControlDeg = 90.0;
 
 // Thrown inside the parser only; ParseCaseText turns it into a Status.
 struct CaseError {
@@ -226,17 +219,49 @@ class Parser {
   // given, at the map holding its key.
   [[noreturn]] void FailCaseSetting(const core::CaseSettingError& e, const CaseValues& values,
                                     const MapView& m);
-  // The slot index (rotor * 4 + var) of a ROTOR.VAR name; fails at `at`.
-  int SlotOf(const v1::Case& c, const std::string& name, const yaml::Node& at,
-             const std::string& path);
-  // init / value / frozen of a control entry: {degrees, frozen}.
-  std::pair<double, bool> ControlValue(const MapView& cm);
+  // Where each part of the trim problem (core/trim_problem.h) was read, to
+  // report its rules at FILE:LINE and the case-file key.
+  struct ToleranceWhere {
+    std::optional<Entry> force, moment;
+    std::string path;  // "tolerance", "layers[1].tolerance"
+  };
+  struct ControlWhere {
+    Entry entry;
+    std::string path;  // "controls.main.theta0"
+    yaml::Node value;  // its init or value
+    std::string value_path;
+    std::optional<Entry> drives;
+    std::vector<yaml::Node> drive_items;
+  };
+  struct TargetWhere {
+    Entry entry;
+    std::string path;
+  };
+  struct LayerWhere {
+    yaml::Node node;
+    std::string path;
+    bool tolerance_given = false;
+    ToleranceWhere tolerance;
+  };
+  struct TrimWhere {
+    yaml::Node controls, targets;  // their keys
+    std::vector<ControlWhere> control;
+    std::vector<TargetWhere> target;
+    ToleranceWhere tolerance;
+    std::vector<LayerWhere> layer;
+  };
+  // init / value / frozen of a control entry into `c`, and where the value is.
+  void ControlValue(const MapView& cm, core::GivenControl* c, ControlWhere* where);
   void ParseReference(const MapView& top, TrimRequest* request);
-  void ParseControls(const MapView& top, TrimRequest* request);
-  void ParseTargets(const MapView& top, TrimRequest* request);
-  void ParseTolerance(const MapView& top, TrimRequest* request);
-  // A {force, moment} map (either may be left out), each > 0, into `tol`.
-  void ParseToleranceMap(const Entry& e, const std::string& path, v1::Tolerance* tol);
+  void ParseControls(const MapView& top);
+  void ParseTargets(const MapView& top);
+  // A {force, moment} map (either may be left out) into `tol`.
+  void ParseToleranceMap(const Entry& e, const std::string& path, core::GivenTolerance* tol,
+                         ToleranceWhere* where);
+  // Every rule of the trim problem (core::ResolveTrimProblem), then its
+  // controls, targets and tolerances into `request`.
+  void ResolveTrim(TrimRequest* request);
+  [[noreturn]] void FailTrim(const core::TrimError& e);
   void ParseLayer(const yaml::Node& n, const std::string& path, int index, v1::Layer* layer);
   void ParseExternal(const MapView& m, v1::ExternalSettings* external);
   // Replaces the value at o.key in the document (see CaseOverride).
@@ -244,9 +269,9 @@ class Parser {
 
   std::string file_;
   fs::path base_dir_;
-  int free_controls_ = 0;
-  std::vector<std::string> link_names_;  // linked controls, for target messages
-  std::vector<Entry> null_values_;       // map entries with an empty value
+  core::GivenTrimProblem trim_;
+  TrimWhere trim_where_;
+  std::vector<Entry> null_values_;  // map entries with an empty value
   // Key paths whose value was replaced, and where the replacement came from.
   std::vector<std::pair<std::string, std::string>> replaced_;
 };
@@ -626,236 +651,174 @@ void Parser::ParseReference(const MapView& top, TrimRequest* request) {
   }
 }
 
-int Parser::SlotOf(const v1::Case& c, const std::string& name, const yaml::Node& at,
-                   const std::string& path) {
-  const size_t dot = name.find('.');
-  if (dot == std::string::npos) {
-    Fail(at, path,
-         absl::StrCat("'", name, "' is not ROTOR.VAR with VAR in ",
-                      absl::StrJoin(kControlVars, ", ")));
-  }
-  const std::string rotor = name.substr(0, dot), var = name.substr(dot + 1);
-  int ri = -1;
-  for (int r = 0; r < c.rotors_size(); ++r) {
-    if (c.rotors(r).name() == rotor) ri = r;
-  }
-  if (ri < 0) Fail(at, path, absl::StrCat("unknown rotor '", rotor, "'"));
-  for (int v = 0; v < 4; ++v) {
-    if (var == kControlVars[v]) return ri * 4 + v;
-  }
-  Fail(at, path,
-       absl::StrCat("unknown control variable '", var,
-                    "' (known: ", absl::StrJoin(kControlVars, ", "), ")"));
-}
-
-std::pair<double, bool> Parser::ControlValue(const MapView& cm) {
+void Parser::ControlValue(const MapView& cm, core::GivenControl* c, ControlWhere* where) {
   const std::optional<Entry> init = cm.Get("init");
   const std::optional<Entry> value = cm.Get("value");
   const std::optional<Entry> frozen_entry = cm.Get("frozen");
-  const bool frozen = frozen_entry ? Bool(frozen_entry->value, cm.PathOf("frozen")) : false;
+  c->frozen = frozen_entry ? Bool(frozen_entry->value, cm.PathOf("frozen")) : false;
   if (init && value) {
     Fail(value->key, cm.PathOf("value"),
          "give 'init' (a free control) or 'value' with 'frozen: true', not both");
   }
-  std::string value_path;
-  yaml::Node value_node;
   if (init) {
-    if (frozen) {
+    if (c->frozen) {
       Fail(frozen_entry->value, cm.PathOf("frozen"), "a frozen control takes 'value', not 'init'");
     }
-    value_path = cm.PathOf("init");
-    value_node = init->value;
+    where->value_path = cm.PathOf("init");
+    where->value = init->value;
   } else if (value) {
-    if (!frozen) {
+    if (!c->frozen) {
       Fail(frozen_entry ? frozen_entry->value : value->key, cm.PathOf("frozen"),
            "'value' fixes a frozen control and needs 'frozen: true' (use 'init' for a free "
            "control)");
     }
-    value_path = cm.PathOf("value");
-    value_node = value->value;
+    where->value_path = cm.PathOf("value");
+    where->value = value->value;
   } else {
     Fail(cm.node(), cm.PathOf("init"),
          "missing: give 'init' (a free control) or 'value' with 'frozen: true'");
   }
-  const double deg = Number(value_node, value_path);
-  if (std::abs(deg) > kMaxControlDeg) {
-    Fail(value_node, value_path,
-         absl::StrCat("must be within [-", kMaxControlDeg, ", ", kMaxControlDeg, "] degrees, got ",
-                      deg));
-  }
-  return {deg, frozen};
+  c->init_deg = Number(where->value, where->value_path);
 }
 
-void Parser::ParseControls(const MapView& top, TrimRequest* request) {
-  const v1::Case& c = request->case_();
-  const int slots = c.rotors_size() * 4;
-  auto slot_name = [&](int slot) {
-    return absl::StrCat(c.rotors(slot / 4).name(), ".", kControlVars[slot % 4]);
-  };
-  // A ROTOR.VAR listed on its own.
-  struct Plain {
-    bool listed = false;
-    double deg = 0;
-    bool frozen = true;
-    int line = 0;
-  };
-  // A linked control and the slots it drives, in the given order.
-  struct Link {
-    std::string name;
-    double deg = 0;
-    bool frozen = false;
-    int line = 0;
-    std::vector<int> slots;
-  };
-  std::vector<Plain> plain(slots);
-  std::vector<Link> links;
-  std::vector<int> driven_by(slots, -1);  // slot -> index into links
-
+void Parser::ParseControls(const MapView& top) {
   const Entry e = top.Require("controls");
   const MapView m = AnyMap(e.value, "controls");
+  trim_where_.controls = e.key;
   for (const auto& [name, entry] : m.entries()) {
     const std::string path = m.PathOf(name);
-    if (name.find('.') == std::string::npos) {
-      // A linked control: any name without '.', with the ROTOR.VAR it drives.
-      if (!entry.value.IsMap() || !entry.value["drives"].IsDefined()) {
-        Fail(entry.key, path,
-             absl::StrCat("a control is ROTOR.VAR with VAR in ", absl::StrJoin(kControlVars, ", "),
-                          ", or a linked control (a name without '.') with 'drives: [ROTOR.VAR, "
-                          "...]'"));
-      }
-      const MapView cm = Map(entry.value, path, {"init", "value", "frozen", "drives"});
-      Link link;
-      link.name = name;
-      link.line = Line(entry.key);
-      std::tie(link.deg, link.frozen) = ControlValue(cm);
-      const Entry drives = cm.Require("drives");
-      const std::string drives_path = cm.PathOf("drives");
-      if (!drives.value.IsSequence() || drives.value.size() == 0) {
-        Fail(drives.value, drives_path,
-             absl::StrCat("expected a non-empty list of ROTOR.VAR, got ",
-                          drives.value.IsSequence() ? "an empty list" : Describe(drives.value)));
-      }
-      for (size_t k = 0; k < drives.value.size(); ++k) {
-        const yaml::Node item = drives.value[k];
-        const std::string item_path = Index(drives_path, k);
-        const std::string driven = String(item, item_path);
-        const int slot = SlotOf(c, driven, item, item_path);
-        if (std::find(link.slots.begin(), link.slots.end(), slot) != link.slots.end()) {
-          Fail(item, item_path, absl::StrCat("'", driven, "' given twice"));
-        }
-        if (driven_by[slot] >= 0) {
-          const Link& other = links[driven_by[slot]];
-          Fail(item, item_path,
-               absl::StrCat("'", driven, "' is already driven by the linked control '", other.name,
-                            "' (line ", other.line, ")"));
-        }
-        if (plain[slot].listed) {
-          Fail(item, item_path,
-               absl::StrCat("'", driven, "' is also listed as its own control (line ",
-                            plain[slot].line, "); a driven control cannot be set itself"));
-        }
-        link.slots.push_back(slot);
-      }
-      for (int slot : link.slots) driven_by[slot] = static_cast<int>(links.size());
-      links.push_back(std::move(link));
-      continue;
-    }
-    const int slot = SlotOf(c, name, entry.key, path);
-    if (driven_by[slot] >= 0) {
-      const Link& link = links[driven_by[slot]];
+    const bool linked = name.find('.') == std::string::npos;
+    if (linked && !(entry.value.IsMap() && entry.value["drives"].IsDefined())) {
       Fail(entry.key, path,
-           absl::StrCat("driven by the linked control '", link.name, "' (line ", link.line,
-                        "); a driven control cannot be set itself"));
+           absl::StrCat("a control is ROTOR.VAR with VAR in ",
+                        absl::StrJoin(core::kControlVarNames, ", "),
+                        ", or a linked control (a name without '.') with 'drives: [ROTOR.VAR, "
+                        "...]'"));
     }
     const MapView cm = Map(entry.value, path, {"init", "value", "frozen", "drives"});
+    core::GivenControl c;
+    c.name = name;
+    ControlWhere where;
+    where.entry = entry;
+    where.path = path;
+    ControlValue(cm, &c, &where);
     if (const std::optional<Entry> d = cm.Get("drives")) {
-      Fail(d->key, cm.PathOf("drives"),
-           absl::StrCat("only a linked control (a name without '.') drives other controls; '", name,
-                        "' is ROTOR.VAR"));
+      where.drives = d;
+      const std::string drives_path = cm.PathOf("drives");
+      if (!d->value.IsSequence()) {
+        Fail(d->value, drives_path,
+             absl::StrCat("expected a list of ROTOR.VAR, got ", Describe(d->value)));
+      }
+      for (size_t k = 0; k < d->value.size(); ++k) {
+        const yaml::Node item = d->value[k];
+        c.drives.push_back(String(item, Index(drives_path, k)));
+        where.drive_items.push_back(item);
+      }
     }
-    Plain& p = plain[slot];
-    p.listed = true;
-    p.line = Line(entry.key);
-    std::tie(p.deg, p.frozen) = ControlValue(cm);
-  }
-
-  // Slot order: every slot on its own (frozen at 0 unless listed), or the
-  // linked control that drives it, placed at its first slot.
-  std::vector<bool> emitted(links.size(), false);
-  for (int slot = 0; slot < slots; ++slot) {
-    v1::ControlSpec* spec = nullptr;
-    if (const int li = driven_by[slot]; li >= 0) {
-      if (emitted[li]) continue;
-      emitted[li] = true;
-      const Link& link = links[li];
-      spec = request->add_controls();
-      spec->set_name(link.name);
-      spec->set_init_deg(link.deg);
-      spec->set_frozen(link.frozen);
-      for (int s : link.slots) spec->add_drives(slot_name(s));
-      link_names_.push_back(link.name);
-    } else {
-      spec = request->add_controls();
-      spec->set_name(slot_name(slot));
-      spec->set_init_deg(plain[slot].deg);
-      spec->set_frozen(plain[slot].frozen);
-    }
-    free_controls_ += spec->frozen() ? 0 : 1;
-  }
-  if (free_controls_ == 0) {
-    Fail(e.value, "controls", "no free control (every control is frozen): nothing to trim");
+    trim_.controls.push_back(std::move(c));
+    trim_where_.control.push_back(std::move(where));
   }
 }
 
-void Parser::ParseTargets(const MapView& top, TrimRequest* request) {
+void Parser::ParseTargets(const MapView& top) {
   const Entry e = top.Require("targets");
   const MapView m = AnyMap(e.value, "targets");
-  if (m.entries().empty()) Fail(e.value, "targets", "at least one target needed");
+  trim_where_.targets = e.key;
   for (const auto& [name, entry] : m.entries()) {
     const std::string path = m.PathOf(name);
     const size_t dot = name.find('.');
-    const std::string rotor = dot == std::string::npos ? "" : name.substr(0, dot);
-    const std::string load = dot == std::string::npos ? name : name.substr(dot + 1);
-    if (!rotor.empty()) {
-      bool known = false;
-      for (const v1::Rotor& r : request->case_().rotors()) known = known || r.name() == rotor;
-      if (!known) Fail(entry.key, path, absl::StrCat("unknown rotor '", rotor, "'"));
-    }
-    if (std::find_if(std::begin(kLoads), std::end(kLoads),
-                     [&](const char* l) { return load == l; }) == std::end(kLoads)) {
-      Fail(entry.key, path,
-           absl::StrCat("unknown target (known: ", absl::StrJoin(kLoads, ", "),
-                        "; ROTOR.LOAD for one rotor's share)"));
-    }
-    v1::Target* t = request->add_targets();
-    t->set_load(load);
-    t->set_rotor(rotor);
-    t->set_value(Number(entry.value, path));
-  }
-  if (request->targets_size() > free_controls_) {
-    Fail(e.value, "targets",
-         absl::StrCat(request->targets_size(), " targets but only ", free_controls_,
-                      free_controls_ == 1 ? " free control" : " free controls",
-                      link_names_.empty() ? "" : " (a linked control counts once)"));
+    core::GivenTarget t;
+    t.rotor = dot == std::string::npos ? "" : name.substr(0, dot);
+    t.load = dot == std::string::npos ? name : name.substr(dot + 1);
+    t.value = Number(entry.value, path);
+    trim_.targets.push_back(std::move(t));
+    trim_where_.target.push_back(TargetWhere{entry, path});
   }
 }
 
-void Parser::ParseTolerance(const MapView& top, TrimRequest* request) {
-  v1::Tolerance* tol = request->mutable_tolerance();
-  tol->set_force(kDefaultForceTolerance);
-  tol->set_moment(kDefaultMomentTolerance);
-  const std::optional<Entry> e = top.Get("tolerance");
-  if (!e) return;
-  ParseToleranceMap(*e, "tolerance", tol);
-}
-
-void Parser::ParseToleranceMap(const Entry& e, const std::string& path, v1::Tolerance* tol) {
+void Parser::ParseToleranceMap(const Entry& e, const std::string& path, core::GivenTolerance* tol,
+                               ToleranceWhere* where) {
   const MapView m = Map(e.value, path, {"force", "moment"});
+  where->path = path;
   if (const std::optional<Entry> f = m.Get("force")) {
-    tol->set_force(Positive(*f, m.PathOf("force")));
+    tol->force = Number(f->value, m.PathOf("force"));
+    where->force = f;
   }
   if (const std::optional<Entry> mo = m.Get("moment")) {
-    tol->set_moment(Positive(*mo, m.PathOf("moment")));
+    tol->moment = Number(mo->value, m.PathOf("moment"));
+    where->moment = mo;
+  }
+}
+
+void Parser::FailTrim(const core::TrimError& error) {
+  using M = core::TrimMember;
+  core::TrimError e = error;
+  if (e.other_control >= 0) {
+    absl::StrAppend(&e.message, " (line ", Line(trim_where_.control[e.other_control].entry.key),
+                    ")");
+  }
+  const core::TrimPath& p = e.path;
+  auto tolerance = [&](const ToleranceWhere& w, const yaml::Node& fallback) {
+    const std::optional<Entry>& entry = p.member == M::kForce ? w.force : w.moment;
+    const std::string path = Join(w.path, p.member == M::kForce ? "force" : "moment");
+    Fail(entry ? entry->value : fallback, path, e.message);
+  };
+  switch (p.part) {
+    case core::TrimPart::kControls: {
+      if (p.index < 0) Fail(trim_where_.controls, "controls", e.message);
+      const ControlWhere& w = trim_where_.control[p.index];
+      if (p.member == M::kInit) Fail(w.value, w.value_path, e.message);
+      if (p.member == M::kDrives && w.drives) {
+        const std::string drives_path = Join(w.path, "drives");
+        if (p.item >= 0) Fail(w.drive_items[p.item], Index(drives_path, p.item), e.message);
+        Fail(w.drives->key, drives_path, e.message);
+      }
+      Fail(w.entry.key, w.path, e.message);
+    }
+    case core::TrimPart::kTargets: {
+      if (p.index < 0) Fail(trim_where_.targets, "targets", e.message);
+      const TargetWhere& w = trim_where_.target[p.index];
+      Fail(p.member == M::kValue ? w.entry.value : w.entry.key, w.path, e.message);
+    }
+    case core::TrimPart::kTolerance:
+      tolerance(trim_where_.tolerance, trim_where_.controls);
+      break;
+    case core::TrimPart::kLayers: {
+      const LayerWhere& w = trim_where_.layer[p.index];
+      if (p.member == M::kForce || p.member == M::kMoment) tolerance(w.tolerance, w.node);
+      Fail(w.node, w.path, e.message);  // the wire-only warm-start lists
+    }
+  }
+  Fail(trim_where_.controls, "", e.message);
+}
+
+void Parser::ResolveTrim(TrimRequest* request) {
+  for (const v1::Rotor& r : request->case_().rotors()) trim_.rotors.push_back(r.name());
+  core::ResolvedTrimProblem resolved;
+  if (std::optional<core::TrimError> e = core::ResolveTrimProblem(trim_, &resolved)) FailTrim(*e);
+  for (const core::ResolvedControl& c : resolved.controls) {
+    v1::ControlSpec* spec = request->add_controls();
+    spec->set_name(c.name);
+    spec->set_init_deg(c.init_deg);
+    spec->set_frozen(c.frozen);
+    if (c.linked) {
+      for (int slot : c.slots) spec->add_drives(core::SlotName(trim_.rotors, slot));
+    }
+  }
+  for (const core::GivenTarget& t : trim_.targets) {
+    v1::Target* target = request->add_targets();
+    target->set_load(t.load);
+    target->set_rotor(t.rotor);
+    target->set_value(t.value);
+  }
+  request->mutable_tolerance()->set_force(resolved.force_tolerance);
+  request->mutable_tolerance()->set_moment(resolved.moment_tolerance);
+  for (int i = 0; i < request->layers_size(); ++i) {
+    if (!trim_where_.layer[i].tolerance_given) continue;
+    const core::GivenTolerance& t = trim_.layers[i].tolerance;
+    v1::Tolerance* tol = request->mutable_layers(i)->mutable_tolerance();
+    if (t.force) tol->set_force(*t.force);
+    if (t.moment) tol->set_moment(*t.moment);
   }
 }
 
@@ -918,9 +881,17 @@ void Parser::ParseLayer(const yaml::Node& n, const std::string& path, int index,
   }
   convert::WriteModelDefaults(layer);  // the request holds every model setting
   if (*model == core::Model::kExternal) ParseExternal(m, layer->mutable_external());
+  core::GivenLayerTrim trim;
+  trim.jacobian = layer->jacobian();
+  LayerWhere layer_where;
+  layer_where.node = n;
+  layer_where.path = path;
   if (const std::optional<Entry> e = m.Get("tolerance")) {
-    ParseToleranceMap(*e, m.PathOf("tolerance"), layer->mutable_tolerance());
+    layer_where.tolerance_given = true;
+    ParseToleranceMap(*e, m.PathOf("tolerance"), &trim.tolerance, &layer_where.tolerance);
   }
+  trim_.layers.push_back(std::move(trim));
+  trim_where_.layer.push_back(std::move(layer_where));
 }
 
 void Parser::ApplyOverride(yaml::Node root, const CaseOverride& o) {
@@ -1049,9 +1020,11 @@ TrimRequest Parser::Parse(const std::string& text, const std::vector<CaseOverrid
     }
   }
   ParseReference(top, &request);
-  ParseControls(top, &request);
-  ParseTargets(top, &request);
-  ParseTolerance(top, &request);
+  ParseControls(top);
+  ParseTargets(top);
+  if (const std::optional<Entry> e = top.Get("tolerance")) {
+    ParseToleranceMap(*e, "tolerance", &trim_.tolerance, &trim_where_.tolerance);
+  }
   {
     const Entry e = top.Require("layers");
     if (!e.value.IsSequence()) {
@@ -1062,6 +1035,7 @@ TrimRequest Parser::Parse(const std::string& text, const std::vector<CaseOverrid
       ParseLayer(e.value[i], Index("layers", i), static_cast<int>(i), request.add_layers());
     }
   }
+  ResolveTrim(&request);
   return request;
 }
 

@@ -16,6 +16,7 @@
 #include "core/layer_settings.h"
 #include "core/model_catalogue.h"
 #include "core/names.h"
+#include "core/trim_problem.h"
 #include "proto/convert/case_fields.h"
 #include "proto/convert/layer_fields.h"
 #include "server/trim/trim_runner.h"
@@ -208,36 +209,6 @@ absl::StatusOr<aero::RotorSpec> RotorFromProto(const v1::Rotor& r, const std::st
   return out;
 }
 
-int RotorIndex(const std::vector<aero::RotorSpec>& rotors, const std::string& name) {
-  for (int r = 0; r < static_cast<int>(rotors.size()); ++r) {
-    if (rotors[r].name == name) return r;
-  }
-  return -1;
-}
-
-// The slot of a "ROTOR.VAR" name; the message names what is wrong with it.
-absl::StatusOr<trim::ControlSlot> SlotFromName(const std::vector<aero::RotorSpec>& rotors,
-                                               const std::string& name) {
-  const size_t dot = name.find('.');
-  if (dot == std::string::npos) {
-    return absl::InvalidArgumentError(absl::StrCat("'", name, "' is not ROTOR.VAR with VAR in ",
-                                                   absl::StrJoin(trim::kControlVarNames, ", ")));
-  }
-  const std::string rotor = name.substr(0, dot), var = name.substr(dot + 1);
-  const int ri = RotorIndex(rotors, rotor);
-  if (ri < 0) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("unknown rotor '", rotor, "' in control '", name, "'"));
-  }
-  for (int v = 0; v < trim::kVarsPerRotor; ++v) {
-    if (var == trim::kControlVarNames[v])
-      return trim::ControlSlot{ri, static_cast<trim::ControlVar>(v)};
-  }
-  return absl::InvalidArgumentError(absl::StrCat("unknown control '", name,
-                                                 "' (controls are ROTOR.VAR with VAR in ",
-                                                 absl::StrJoin(trim::kControlVarNames, ", "), ")"));
-}
-
 }  // namespace
 
 absl::StatusOr<aero::CaseSpec> CaseFromProto(const v1::Case& c) {
@@ -382,33 +353,19 @@ absl::StatusOr<std::vector<aero::RotorControls>> RotorControlsFromProto(
     const aero::CaseSpec& spec,
     const google::protobuf::RepeatedPtrField<v1::ControlValue>& values) {
   std::vector<aero::RotorControls> out(spec.rotors.size());
+  std::vector<std::string> rotors;
+  for (const aero::RotorSpec& r : spec.rotors) rotors.push_back(r.name);
   for (int i = 0; i < values.size(); ++i) {
     const std::string field = absl::StrCat("controls[", i, "]");
-    const std::string& name = values[i].name();
-    const size_t dot = name.find('.');
-    if (dot == std::string::npos)
-      return Bad(field + ".name", absl::StrCat("'", name, "' is not ROTOR.VAR"));
-    const std::string rotor = name.substr(0, dot), var = name.substr(dot + 1);
-    int ri = -1;
-    for (int r = 0; r < static_cast<int>(spec.rotors.size()); ++r) {
-      if (spec.rotors[r].name == rotor) ri = r;
-    }
-    if (ri < 0) return Bad(field + ".name", absl::StrCat("unknown rotor '", rotor, "'"));
+    std::string why;
+    const std::optional<int> slot = core::SlotOfControlName(rotors, values[i].name(), &why);
+    if (!slot) return Bad(field + ".name", why);
     if (absl::Status s = CheckFinite(field + ".value_deg", values[i].value_deg()); !s.ok())
       return s;
     const double v = values[i].value_deg() * kDeg;
-    if (var == "shaft") {
-      out[ri].shaft = v;
-    } else if (var == "theta0") {
-      out[ri].theta0 = v;
-    } else if (var == "theta1c") {
-      out[ri].theta1c = v;
-    } else if (var == "theta1s") {
-      out[ri].theta1s = v;
-    } else {
-      return Bad(field + ".name", absl::StrCat("unknown control variable '", var,
-                                               "' (known: shaft, theta0, theta1c, theta1s)"));
-    }
+    aero::RotorControls& c = out[*slot / core::kVarsPerRotor];
+    double* const vars[core::kVarsPerRotor] = {&c.shaft, &c.theta0, &c.theta1c, &c.theta1s};
+    *vars[*slot % core::kVarsPerRotor] = v;
   }
   return out;
 }
@@ -503,6 +460,91 @@ absl::Status CheckSizeLimits(const v1::TrimRequest& r) {
   return absl::OkStatus();
 }
 
+// The request's trim problem, as given (0 on the wire: a layer tolerance
+// not given).
+core::GivenTrimProblem GivenTrimProblemOf(const v1::TrimRequest& r,
+                                          const std::vector<std::string>& rotors) {
+  core::GivenTrimProblem g;
+  g.rotors = rotors;
+  for (const v1::ControlSpec& c : r.controls()) {
+    g.controls.push_back(core::GivenControl{
+        c.name(), c.init_deg(), c.frozen(), {c.drives().begin(), c.drives().end()}});
+  }
+  for (const v1::Target& t : r.targets()) {
+    g.targets.push_back(core::GivenTarget{t.rotor(), t.load(), t.value()});
+  }
+  g.tolerance = {r.tolerance().force(), r.tolerance().moment()};
+  for (const v1::Layer& l : r.layers()) {
+    core::GivenLayerTrim lt;
+    lt.jacobian = l.jacobian();
+    if (l.tolerance().force() != 0) lt.tolerance.force = l.tolerance().force();
+    if (l.tolerance().moment() != 0) lt.tolerance.moment = l.tolerance().moment();
+    lt.start_shift_deg.assign(l.start_shift_deg().begin(), l.start_shift_deg().end());
+    lt.initial_jacobian_per_deg.assign(l.initial_jacobian_per_deg().begin(),
+                                       l.initial_jacobian_per_deg().end());
+    g.layers.push_back(std::move(lt));
+  }
+  return g;
+}
+
+// The wire field of a trim problem's path: "controls[2].drives[1]".
+std::string WireField(const core::TrimPath& p) {
+  using M = core::TrimMember;
+  std::string f;
+  switch (p.part) {
+    case core::TrimPart::kControls:
+      f = "controls";
+      break;
+    case core::TrimPart::kTargets:
+      f = "targets";
+      break;
+    case core::TrimPart::kTolerance:
+      f = "tolerance";
+      break;
+    case core::TrimPart::kLayers:
+      f = "layers";
+      break;
+  }
+  if (p.index >= 0) absl::StrAppend(&f, "[", p.index, "]");
+  const bool layer = p.part == core::TrimPart::kLayers;
+  switch (p.member) {
+    case M::kNone:
+      break;
+    case M::kName:
+      f += p.part == core::TrimPart::kTargets ? ".load" : ".name";
+      break;
+    case M::kInit:
+      f += ".init_deg";
+      break;
+    case M::kDrives:
+      f += ".drives";
+      break;
+    case M::kLoad:
+      f += ".load";
+      break;
+    case M::kRotor:
+      f += ".rotor";
+      break;
+    case M::kValue:
+      f += ".value";
+      break;
+    case M::kForce:
+      f += layer ? ".tolerance.force" : ".force";
+      break;
+    case M::kMoment:
+      f += layer ? ".tolerance.moment" : ".moment";
+      break;
+    case M::kStartShift:
+      f += ".start_shift_deg";
+      break;
+    case M::kInitialJacobian:
+      f += ".initial_jacobian_per_deg";
+      break;
+  }
+  if (p.item >= 0) absl::StrAppend(&f, "[", p.item, "]");
+  return f;
+}
+
 }  // namespace
 
 absl::StatusOr<ValidatedRequest> ValidateRequest(const v1::TrimRequest& request) {
@@ -515,209 +557,52 @@ absl::StatusOr<ValidatedRequest> ValidateRequest(const v1::TrimRequest& request)
 
   out.trim.rotor_names.reserve(rotors.size());
   for (const aero::RotorSpec& r : rotors) out.trim.rotor_names.push_back(r.name);
-  const int slot_count = static_cast<int>(rotors.size()) * trim::kVarsPerRotor;
 
-  // Controls. A name with '.' is ROTOR.VAR (drives its own slot); a name
-  // without '.' is a linked control driving the ROTOR.VAR listed in `drives`.
-  // Pass 1: names, values, and which slots are listed on their own.
-  std::set<std::string> names;
-  std::vector<int> listed(slot_count, -1);  // slot -> request index of its own ControlSpec
-  std::vector<int> links;                   // request indices of linked controls
-  for (int i = 0; i < request.controls_size(); ++i) {
-    const v1::ControlSpec& c = request.controls(i);
-    const std::string field = absl::StrCat("controls[", i, "]");
-    if (c.name().empty()) return Bad(field + ".name", "must not be empty");
-    if (!names.insert(c.name()).second) {
-      return Bad(field + ".name", absl::StrCat("control '", c.name(), "' given twice"));
-    }
-    if (absl::Status s = CheckFinite(field + ".init_deg", c.init_deg()); !s.ok()) return s;
-    if (std::abs(c.init_deg()) > 90) {
-      return Bad(field + ".init_deg",
-                 absl::StrCat("must be within [-90, 90] (got ", c.init_deg(), ")"));
-    }
-    if (c.name().find('.') == std::string::npos) {
-      if (!core::IsPlainName(c.name())) {
-        return Bad(field + ".name", absl::StrCat("linked control '", absl::CHexEscape(c.name()),
-                                                 "': ", core::kPlainNameRule));
-      }
-      if (c.drives_size() == 0) {
-        return Bad(field + ".drives",
-                   absl::StrCat("linked control '", c.name(),
-                                "' drives nothing: give a non-empty list of ROTOR.VAR (a "
-                                "control that is not linked is named ROTOR.VAR)"));
-      }
-      links.push_back(i);
-      continue;
-    }
-    absl::StatusOr<trim::ControlSlot> slot = SlotFromName(rotors, c.name());
-    if (!slot.ok()) return Bad(field + ".name", std::string(slot.status().message()));
-    if (c.drives_size() > 0) {
-      return Bad(field + ".drives",
-                 absl::StrCat("only a linked control (a name without '.') drives other controls; '",
-                              c.name(), "' is ROTOR.VAR"));
-    }
-    listed[slot->SlotIndex()] = i;
-  }
-  // Pass 2: the slots of the linked controls.
-  std::vector<int> driven(slot_count, -1);  // slot -> request index of the linked control
-  std::map<int, std::vector<trim::ControlSlot>> link_slots;
-  for (int i : links) {
-    const v1::ControlSpec& c = request.controls(i);
-    for (int k = 0; k < c.drives_size(); ++k) {
-      const std::string field = absl::StrCat("controls[", i, "].drives[", k, "]");
-      absl::StatusOr<trim::ControlSlot> slot = SlotFromName(rotors, c.drives(k));
-      if (!slot.ok()) return Bad(field, std::string(slot.status().message()));
-      const int si = slot->SlotIndex();
-      if (driven[si] == i) return Bad(field, absl::StrCat("'", c.drives(k), "' given twice"));
-      if (driven[si] >= 0) {
-        return Bad(
-            field,
-            absl::StrCat("'", c.drives(k), "' is already driven by the linked control '",
-                         request.controls(driven[si]).name(), "' (controls[", driven[si], "])"));
-      }
-      if (listed[si] >= 0) {
-        return Bad(field,
-                   absl::StrCat("'", c.drives(k), "' is also listed as its own control (controls[",
-                                listed[si], "]); a driven control cannot be set itself"));
-      }
-      driven[si] = i;
-      link_slots[i].push_back(*slot);
-    }
-  }
-  // Control definitions in slot order (rotor, then shaft, theta0, theta1c,
-  // theta1s): a slot on its own (listed or frozen at 0), or the linked control
-  // that drives it, placed at its first slot.
-  std::set<int> emitted;
-  for (int si = 0; si < slot_count; ++si) {
-    trim::ControlDef d;
-    if (driven[si] >= 0) {
-      if (!emitted.insert(driven[si]).second) continue;
-      const v1::ControlSpec& c = request.controls(driven[si]);
-      d.name = c.name();
-      d.slots = link_slots[driven[si]];
-      d.initial_rad = c.init_deg() * kDeg;
-      d.frozen = c.frozen();
-    } else {
-      const trim::ControlSlot slot{si / trim::kVarsPerRotor,
-                                   static_cast<trim::ControlVar>(si % trim::kVarsPerRotor)};
-      d.name = absl::StrCat(rotors[slot.rotor].name, ".", trim::kControlVarNames[slot.var]);
-      d.slots = {slot};
-      d.frozen = true;
-      if (listed[si] >= 0) {
-        d.initial_rad = request.controls(listed[si]).init_deg() * kDeg;
-        d.frozen = request.controls(listed[si]).frozen();
-      }
-    }
-    out.trim.controls.push_back(std::move(d));
-  }
-  const int free = static_cast<int>(trim::FreeControls(out.trim).size());
-  if (free == 0) return Bad("controls", "no free control: nothing to trim");
-
-  const v1::Tolerance& tol = request.tolerance();
-  if (absl::Status s = CheckPositive("tolerance.force", tol.force()); !s.ok()) return s;
-  if (absl::Status s = CheckPositive("tolerance.moment", tol.moment()); !s.ok()) return s;
-  if (request.targets_size() == 0) return Bad("targets", "at least one target needed");
-  std::set<std::string> seen_targets;
-  for (int i = 0; i < request.targets_size(); ++i) {
-    const v1::Target& t = request.targets(i);
-    const std::string field = absl::StrCat("targets[", i, "]");
-    int load = -1;
-    for (int k = 0; k < 6; ++k) {
-      if (t.load() == trim::kLoadNames[k]) load = k;
-    }
-    if (load < 0) {
-      return Bad(field + ".load", absl::StrCat("unknown load '", t.load(), "' (known: ",
-                                               absl::StrJoin(trim::kLoadNames, ", "), ")"));
-    }
-    trim::TargetDef d;
-    d.load = static_cast<trim::LoadIndex>(load);
-    if (!t.rotor().empty()) {
-      d.rotor = RotorIndex(rotors, t.rotor());
-      if (d.rotor < 0)
-        return Bad(field + ".rotor", absl::StrCat("unknown rotor '", t.rotor(), "'"));
-    }
-    const std::string name = t.rotor().empty() ? t.load() : absl::StrCat(t.rotor(), ".", t.load());
-    if (!seen_targets.insert(name).second) {
-      return Bad(field + ".load", absl::StrCat("target '", name, "' given twice"));
-    }
-    if (absl::Status s = CheckFinite(field + ".value", t.value()); !s.ok()) return s;
-    d.value = t.value();
-    d.tolerance = load < 3 ? tol.force() : tol.moment();
-    out.trim.targets.push_back(d);
-  }
-  if (request.targets_size() > free) {
-    return Bad("targets",
-               absl::StrCat(request.targets_size(), " targets but only ", free, " free controls"));
-  }
   if (request.layers_size() == 0) return Bad("layers", "at least one layer needed");
   for (int i = 0; i < request.layers_size(); ++i) {
     const v1::Layer& l = request.layers(i);
     const std::string field = absl::StrCat("layers[", i, "]");
-    trim::LayerSpec ls;
-    ls.model = l.model();
     if (absl::Status s = CheckLayerSettings(l, i, field); !s.ok()) return s;
-    if (ls.model == "external") {
+    if (l.model() == "external") {
       if (absl::Status s = CheckExternal(l.external(), field + ".external"); !s.ok()) return s;
     }
+  }
+  core::ResolvedTrimProblem problem;
+  if (std::optional<core::TrimError> e =
+          core::ResolveTrimProblem(GivenTrimProblemOf(request, out.trim.rotor_names), &problem)) {
+    return Bad(WireField(e->path), e->other_control < 0 ? e->message
+                                                        : absl::StrCat(e->message, " (controls[",
+                                                                       e->other_control, "])"));
+  }
+  for (const core::ResolvedControl& c : problem.controls) {
+    trim::ControlDef d;
+    d.name = c.name;
+    for (int slot : c.slots) {
+      d.slots.push_back(trim::ControlSlot{
+          slot / trim::kVarsPerRotor, static_cast<trim::ControlVar>(slot % trim::kVarsPerRotor)});
+    }
+    d.initial_rad = c.init_deg * kDeg;
+    d.frozen = c.frozen;
+    out.trim.controls.push_back(std::move(d));
+  }
+  for (const core::ResolvedTarget& t : problem.targets) {
+    out.trim.targets.push_back(
+        trim::TargetDef{static_cast<trim::LoadIndex>(t.load), t.rotor, t.value, t.tolerance});
+  }
+  for (int i = 0; i < request.layers_size(); ++i) {
+    const v1::Layer& l = request.layers(i);
+    trim::LayerSpec ls;
+    ls.model = l.model();
     if (l.jacobian() == "broyden") ls.jacobian = trim::LayerJacobian::kBroyden;
     if (l.jacobian() == "lower-layer") ls.jacobian = trim::LayerJacobian::kLowerLayer;
     ls.jacobian_refresh = !l.jacobian_no_refresh();
     ls.path_simplex = l.first_jacobian() != "fd";
-    if (l.has_tolerance()) {
-      const v1::Tolerance& lt = l.tolerance();
-      if (!std::isfinite(lt.force()) || lt.force() < 0) {
-        return Bad(field + ".tolerance.force", absl::StrCat("must be > 0 (got ", lt.force(), ")"));
-      }
-      if (!std::isfinite(lt.moment()) || lt.moment() < 0) {
-        return Bad(field + ".tolerance.moment",
-                   absl::StrCat("must be > 0 (got ", lt.moment(), ")"));
-      }
-      for (const trim::TargetDef& t : out.trim.targets) {
-        const double v = t.load < 3 ? lt.force() : lt.moment();
-        ls.tolerances.push_back(v > 0 ? v : t.tolerance);
-      }
-    }
+    ls.tolerances = problem.layers[i].tolerances;
     if (l.max_iterations() > 0) ls.max_iterations = l.max_iterations();
     if (l.jacobian_step_deg() > 0) ls.jacobian_step_rad = l.jacobian_step_deg() * kDeg;
     if (l.step_limit_deg() > 0) ls.step_limit_rad = l.step_limit_deg() * kDeg;
-    const size_t n_targets = out.trim.targets.size();
-    const size_t n_free = static_cast<size_t>(free);
-    if (l.start_shift_deg_size() > 0) {
-      if (i == 0) {
-        return Bad(
-            field + ".start_shift_deg",
-            "the first layer starts from the controls' init values (this is the first layer)");
-      }
-      if (static_cast<size_t>(l.start_shift_deg_size()) != n_free) {
-        return Bad(field + ".start_shift_deg",
-                   absl::StrCat(l.start_shift_deg_size(), " entries, expected ", n_free,
-                                " (one per free control)"));
-      }
-      for (int k = 0; k < l.start_shift_deg_size(); ++k) {
-        if (!std::isfinite(l.start_shift_deg(k))) {
-          return Bad(absl::StrCat(field, ".start_shift_deg[", k, "]"), "must be finite");
-        }
-        ls.start_shift_rad.push_back(l.start_shift_deg(k) * kDeg);
-      }
-    }
-    if (l.initial_jacobian_per_deg_size() > 0) {
-      if (ls.jacobian == trim::LayerJacobian::kFiniteDifference) {
-        return Bad(field + ".initial_jacobian_per_deg",
-                   "only with jacobian broyden or lower-layer (not fd)");
-      }
-      if (static_cast<size_t>(l.initial_jacobian_per_deg_size()) != n_targets * n_free) {
-        return Bad(field + ".initial_jacobian_per_deg",
-                   absl::StrCat(l.initial_jacobian_per_deg_size(), " entries, expected ",
-                                n_targets * n_free, " (", n_targets, " targets x ", n_free,
-                                " free controls, row-major)"));
-      }
-      for (int k = 0; k < l.initial_jacobian_per_deg_size(); ++k) {
-        if (!std::isfinite(l.initial_jacobian_per_deg(k))) {
-          return Bad(absl::StrCat(field, ".initial_jacobian_per_deg[", k, "]"), "must be finite");
-        }
-        ls.initial_jacobian.push_back(l.initial_jacobian_per_deg(k) / kDeg);
-      }
-    }
+    for (double v : l.start_shift_deg()) ls.start_shift_rad.push_back(v * kDeg);
+    for (double v : l.initial_jacobian_per_deg()) ls.initial_jacobian.push_back(v / kDeg);
     // Workers advertise each external solver they run as "external:NAME".
     if (ls.model == "external") ls.model = ExternalModelName(l.external().solver());
     out.trim.layers.push_back(ls);

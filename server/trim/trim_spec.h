@@ -9,17 +9,17 @@
 #include <vector>
 
 #include "core/layer_settings.h"
+#include "core/trim_problem.h"
 
 namespace rotortrim::trim {
 
 // Index of a load in the six-coefficient vector (wind frame).
 enum LoadIndex : int { kCFX = 0, kCFY, kCFZ, kCMX, kCMY, kCMZ };
-inline constexpr std::array<const char*, 6> kLoadNames = {"CFX", "CFY", "CFZ", "CMX", "CMY", "CMZ"};
+inline constexpr const auto& kLoadNames = core::kLoadNames;
 // Per-rotor control variables, in the order used for slot vectors.
 enum ControlVar : int { kShaft = 0, kTheta0, kTheta1c, kTheta1s };
-inline constexpr std::array<const char*, 4> kControlVarNames = {"shaft", "theta0", "theta1c",
-                                                                "theta1s"};
-inline constexpr int kVarsPerRotor = 4;
+inline constexpr const auto& kControlVarNames = core::kControlVarNames;
+inline constexpr int kVarsPerRotor = core::kVarsPerRotor;
 
 // One (rotor, variable) input of the aerodynamic model. Its place in a slot
 // vector (rotors x 4 variables, rotor-major) is SlotIndex().

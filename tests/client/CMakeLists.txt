@@ -35,3 +35,7 @@ add_executable(case_rules_test case_rules_test.cc)
 target_link_libraries(case_rules_test PRIVATE rotortrim_casefile rotortrim_convert GTest::gmock
   GTest::gtest_main)
 add_test(NAME case_rules_test COMMAND case_rules_test)
+add_executable(trim_rules_test trim_rules_test.cc)
+target_link_libraries(trim_rules_test PRIVATE rotortrim_casefile rotortrim_convert GTest::gmock
+  GTest::gtest_main)
+add_test(NAME trim_rules_test COMMAND trim_rules_test)

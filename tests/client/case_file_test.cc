@@ -595,7 +595,7 @@ TEST(ParseCaseText, ExactErrorMessages) {
             "targets: {CFY: 0.0065, CMX: 0.0, CMZ: 0.0, CFX: 0}"),
        "cases/test.yaml:21: targets: 4 targets but only 3 free controls"},
       {With("  main.theta1s: {init: 0.0}\n", "  tail.theta1s: {init: 0.0}\n"),
-       "cases/test.yaml:19: controls.tail.theta1s: unknown rotor 'tail'"},
+       "cases/test.yaml:19: controls.tail.theta1s: unknown rotor 'tail' in 'tail.theta1s'"},
       {With("    chord: 0.1905\n", "    chord: .nan\n"),
        "cases/test.yaml:9: rotors[0].chord: must be finite, got '.nan'"},
       {With("    tip_mach: 0.439\n", "    tip_mach: 0.439\n    rpm: 2000\n"),
@@ -726,8 +726,9 @@ TEST(ParseCaseText, EveryErrorClassNamesFileLineAndKey) {
       {With("{init: 9.0}", "9.0"), f + "17: controls.main.theta0", "expected a map, got '9.0'"},
       // Targets.
       {With("CMX: 0.0,", "CMQ: 0.0,"), f + "21: targets.CMQ",
-       "unknown target (known: CFX, CFY, CFZ, CMX, CMY, CMZ; ROTOR.LOAD for one rotor's share)"},
-      {With("CMX: 0.0,", "cmx: 0.0,"), f + "21: targets.cmx", "unknown target"},
+       "unknown load 'CMQ' (known: CFX, CFY, CFZ, CMX, CMY, CMZ; ROTOR.LOAD for one rotor's "
+       "share)"},
+      {With("CMX: 0.0,", "cmx: 0.0,"), f + "21: targets.cmx", "unknown load 'cmx'"},
       {With("targets: {CFY: 0.0065, CMX: 0.0, CMZ: 0.0}", "targets: {}"), f + "21: targets",
        "at least one target needed"},
       {With("  main.theta1s: {init: 0.0}\n", ""), f + "20: targets",
@@ -736,7 +737,7 @@ TEST(ParseCaseText, EveryErrorClassNamesFileLineAndKey) {
       {With("controls:\n  main.theta0:  {init: 9.0}\n  main.theta1c: {init: 0.0}\n  "
             "main.theta1s: {init: 0.0}\n",
             "controls:\n"),
-       f + "17: controls", "no free control"},
+       f + "16: controls", "no free control"},
       // Airfoils.
       {With("airfoil: naca0012", "airfoil: naca2412"), f + "11: rotors[0].airfoil",
        "unknown builtin airfoil 'naca2412' (known: naca0012"},
@@ -804,9 +805,9 @@ TEST(ParseCaseText, EveryErrorClassNamesFileLineAndKey) {
       {With("  main.theta1c: {init: 0.0}\n", "  cyc: {init: 0.0}\n"), f + "18: controls.cyc",
        "or a linked control (a name without '.') with 'drives: [ROTOR.VAR, ...]'"},
       {With("  main.theta1c: {init: 0.0}\n", "  cyc: {init: 0.0, drives: []}\n"),
-       f + "18: controls.cyc.drives", "expected a non-empty list of ROTOR.VAR, got an empty list"},
+       f + "18: controls.cyc.drives", "linked control 'cyc' drives nothing: give a non-empty list"},
       {With("  main.theta1c: {init: 0.0}\n", "  cyc: {init: 0.0, drives: main.theta1c}\n"),
-       f + "18: controls.cyc.drives", "expected a non-empty list of ROTOR.VAR, got 'main.theta1c'"},
+       f + "18: controls.cyc.drives", "expected a list of ROTOR.VAR, got 'main.theta1c'"},
       {With("  main.theta1c: {init: 0.0}\n",
             "  cyc: {init: 0.0, drives: [main.theta1c, main.theta1c]}\n"),
        f + "18: controls.cyc.drives[1]", "'main.theta1c' given twice"},
@@ -818,12 +819,13 @@ TEST(ParseCaseText, EveryErrorClassNamesFileLineAndKey) {
        f + "18: controls.cyc.drives[0]", "'theta1c' is not ROTOR.VAR"},
       {With("  main.theta1c: {init: 0.0}\n", "  cyc: {init: 0.0, drives: [main.theta0]}\n"),
        f + "18: controls.cyc.drives[0]",
-       "'main.theta0' is also listed as its own control (line 17); a driven control cannot be "
-       "set itself"},
+       "a driven control cannot be set itself: 'main.theta0' is also given as its own control "
+       "(line 17)"},
       {With("  main.theta1c: {init: 0.0}\n",
             "  cyc: {init: 0.0, drives: [main.theta1c]}\n  main.theta1c: {init: 0.0}\n"),
-       f + "19: controls.main.theta1c",
-       "driven by the linked control 'cyc' (line 18); a driven control cannot be set itself"},
+       f + "18: controls.cyc.drives[0]",
+       "a driven control cannot be set itself: 'main.theta1c' is also given as its own control "
+       "(line 19)"},
       {With("  main.theta1c: {init: 0.0}\n",
             "  cyc: {init: 0.0, drives: [main.theta1c]}\n  cyc2: {init: 0.0, drives: "
             "[main.theta1c]}\n"),
@@ -841,7 +843,7 @@ TEST(ParseCaseText, EveryErrorClassNamesFileLineAndKey) {
        f + "18: controls.cyc.link", "unknown key"},
       // Per-rotor targets.
       {With("CMX: 0.0,", "tail.CMX: 0.0,"), f + "21: targets.tail.CMX", "unknown rotor 'tail'"},
-      {With("CMX: 0.0,", "main.CMQ: 0.0,"), f + "21: targets.main.CMQ", "unknown target"},
+      {With("CMX: 0.0,", "main.CMQ: 0.0,"), f + "21: targets.main.CMQ", "unknown load 'CMQ'"},
       {With("CMX: 0.0,", "main.CMX: 0.0, main.CMX: 1.0,"), f + "21: targets.main.CMX",
        "duplicate key"},
       // Layers.

@@ -128,7 +128,8 @@ TEST(ValidateRequest, UnlistedSlotsAreFrozenAtZeroAndTheLinkCountsOnce) {
   }
   // Two targets for the one free control.
   *req.add_targets() = Target("CMX", 0.0);
-  EXPECT_EQ(ValidateRequest(req).status().message(), "targets: 2 targets but only 1 free controls");
+  EXPECT_EQ(ValidateRequest(req).status().message(),
+            "targets: 2 targets but only 1 free control (a linked control counts once)");
 }
 
 TEST(ValidateRequest, PerRotorTargets) {
@@ -169,14 +170,15 @@ TEST(ValidateRequest, RejectsBadLinksAndTargetsNamingTheField) {
       {[](v1::TrimRequest* r) { r->mutable_controls(0)->set_drives(1, "upper.shaft"); },
        "controls[0].drives[1]: 'upper.shaft' given twice"},
       {[](v1::TrimRequest* r) { r->mutable_controls(0)->set_drives(1, "tail.shaft"); },
-       "controls[0].drives[1]: unknown rotor 'tail' in control 'tail.shaft'"},
+       "controls[0].drives[1]: unknown rotor 'tail' in 'tail.shaft'"},
       {[](v1::TrimRequest* r) { r->mutable_controls(0)->set_drives(1, "lower.tilt"); },
-       "controls[0].drives[1]: unknown control 'lower.tilt' (controls are ROTOR.VAR with VAR in "
-       "shaft, theta0, theta1c, theta1s)"},
+       "controls[0].drives[1]: unknown control variable 'tilt' (known: shaft, theta0, theta1c, "
+       "theta1s)"},
       {[](v1::TrimRequest* r) { r->mutable_controls(0)->set_drives(1, "lower"); },
        "controls[0].drives[1]: 'lower' is not ROTOR.VAR"},
       {[](v1::TrimRequest* r) { r->mutable_controls(0)->set_drives(1, "upper.theta0"); },
-       "controls[0].drives[1]: 'upper.theta0' is also listed as its own control (controls[1])"},
+       "controls[0].drives[1]: a driven control cannot be set itself: 'upper.theta0' is also "
+       "given as its own control (controls[1])"},
       {[](v1::TrimRequest* r) {
          *r->add_controls() = Control("pitch", 0, false, {"lower.theta1c", "upper.shaft"});
          r->mutable_controls()->DeleteSubrange(5, 1);  // lower.theta1c
@@ -191,9 +193,9 @@ TEST(ValidateRequest, RejectsBadLinksAndTargetsNamingTheField) {
       {[](v1::TrimRequest* r) { r->mutable_controls(2)->set_name(""); },
        "controls[2].name: must not be empty"},
       {[](v1::TrimRequest* r) { r->mutable_controls(2)->set_name("upper.theta9"); },
-       "controls[2].name: unknown control 'upper.theta9'"},
+       "controls[2].name: unknown control variable 'theta9'"},
       {[](v1::TrimRequest* r) { r->mutable_controls(0)->set_init_deg(-90.5); },
-       "controls[0].init_deg: must be within [-90, 90] (got -90.5)"},
+       "controls[0].init_deg: must be within [-90, 90] degrees, got -90.5"},
       {[](v1::TrimRequest* r) { r->mutable_targets(2)->set_rotor("tail"); },
        "targets[2].rotor: unknown rotor 'tail'"},
       {[](v1::TrimRequest* r) {
@@ -423,7 +425,7 @@ TEST(ValidateRequest, RejectsBadLayerSettingsNamingTheField) {
        "layers[0].first_jacobian: only with jacobian: broyden (the other policies measure no first "
        "Jacobian this way)"},
       {[](v1::Layer* l) { l->mutable_tolerance()->set_moment(-1); },
-       "layers[0].tolerance.moment: must be > 0 (got -1)"},
+       "layers[0].tolerance.moment: must be > 0, got -1"},
       {[](v1::Layer* l) {
          l->set_model("unsteady");
          l->mutable_unsteady()->set_span_panels(-2);
@@ -542,14 +544,14 @@ TEST(ValidateRequest, WarmStartFieldsConvertToRadiansAndAreChecked) {
       {[](v1::TrimRequest* r) { r->mutable_layers(1)->add_start_shift_deg(1); },
        "layers[1].start_shift_deg: 7 entries, expected 6 (one per free control)"},
       {[](v1::TrimRequest* r) { r->mutable_layers(1)->set_start_shift_deg(2, NAN); },
-       "layers[1].start_shift_deg[2]: must be finite"},
+       "layers[1].start_shift_deg[2]: must be finite, got nan"},
       {[](v1::TrimRequest* r) { r->mutable_layers(1)->set_jacobian("fd"); },
        "layers[1].initial_jacobian_per_deg: only with jacobian broyden or lower-layer (not fd)"},
       {[](v1::TrimRequest* r) { r->mutable_layers(1)->add_initial_jacobian_per_deg(0); },
        "layers[1].initial_jacobian_per_deg: 37 entries, expected 36 (6 targets x 6 free "
        "controls, row-major)"},
       {[](v1::TrimRequest* r) { r->mutable_layers(1)->set_initial_jacobian_per_deg(5, INFINITY); },
-       "layers[1].initial_jacobian_per_deg[5]: must be finite"},
+       "layers[1].initial_jacobian_per_deg[5]: must be finite, got inf"},
   };
   for (const Case& c : cases) {
     v1::TrimRequest bad = req;

@@ -1242,7 +1242,8 @@ TEST_F(ServiceTest, TrimdRejectsBadRequestsNamingTheField) {
     t->set_load("CMX");
     grpc::Status s = submit(req);
     EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-    EXPECT_NE(s.error_message().find("2 targets but only 1 free controls"), std::string::npos)
+    EXPECT_NE(s.error_message().find("targets: 2 targets but only 1 free control"),
+              std::string::npos)
         << s.error_message();
   }
   {
