@@ -64,6 +64,7 @@ pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 pkg_check_modules(MICROHTTPD REQUIRED IMPORTED_TARGET libmicrohttpd)
 find_package(Threads REQUIRED)
 
+include(scripts/include_root.cmake)
 add_subdirectory(core)
 add_subdirectory(proto)
 add_subdirectory(server/trim)

@@ -29,9 +29,9 @@
 #include "core/model_catalogue.h"
 #include "core/scalar_text.h"
 #include "core/trim_problem.h"
-#include "proto/convert/case_convert.h"
 #include "proto/convert/case_fields.h"
 #include "proto/convert/layer_fields.h"
+#include "proto/convert/wire.h"
 
 namespace rotortrim::client {
 namespace {

@@ -12,7 +12,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "client/query_filters.h"
-#include "proto/convert/case_convert.h"
+#include "proto/convert/wire.h"
 
 namespace rotortrim::client {
 namespace {

@@ -15,7 +15,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/strip.h"
-#include "proto/convert/case_convert.h"
+#include "proto/convert/wire.h"
 
 extern char** environ;
 

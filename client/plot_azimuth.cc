@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
-#include "proto/convert/case_convert.h"
+#include "proto/convert/wire.h"
 #include "server/trim/trim_spec.h"
 
 namespace rotortrim::client {

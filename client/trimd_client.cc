@@ -17,7 +17,7 @@
 #include "client/format.h"
 #include "client/watch_progress.h"
 #include "proto/access_token.h"
-#include "proto/convert/case_convert.h"
+#include "proto/convert/wire.h"
 
 namespace rotortrim::client {
 

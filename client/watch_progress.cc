@@ -5,7 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "proto/convert/case_convert.h"
+#include "proto/convert/wire.h"
 
 namespace rotortrim::client {
 namespace {

@@ -31,17 +31,17 @@ add_custom_target(rotortrim_build_id
   VERBATIM)
 add_library(rotortrim_build_info STATIC ${BUILD_INFO_CC})
 add_dependencies(rotortrim_build_info rotortrim_build_id)
-target_include_directories(rotortrim_build_info PUBLIC ${PROJECT_SOURCE_DIR})
+rotortrim_include_root(rotortrim_build_info proto HEADERS build_info.h)
 
 # The access token (proto/access_token.h): read by trimd, trimctl and workers.
 add_library(rotortrim_access_token STATIC access_token.cc)
-target_include_directories(rotortrim_access_token PUBLIC ${PROJECT_SOURCE_DIR})
+rotortrim_include_root(rotortrim_access_token proto HEADERS access_token.h)
 target_link_libraries(rotortrim_access_token PUBLIC absl::statusor absl::strings absl::str_format)
 
 # TLS credentials of trimd and of the channels to it (proto/tls.h).
 # Also the client side's flags for both (proto/channel_security.h).
 add_library(rotortrim_tls STATIC tls.cc channel_security.cc)
-target_include_directories(rotortrim_tls PUBLIC ${PROJECT_SOURCE_DIR})
+rotortrim_include_root(rotortrim_tls proto HEADERS tls.h channel_security.h)
 target_link_libraries(rotortrim_tls PUBLIC rotortrim_access_token gRPC::grpc++ absl::statusor
   CLI11::CLI11)
 

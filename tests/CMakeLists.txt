@@ -16,7 +16,17 @@ function(rotortrim_label_discovered test_list)
   file(WRITE ${file} "set_tests_properties(\${${test_list}} PROPERTIES LABELS \"${ARGN}\")\n")
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${file})
 endfunction()
+# Tests may include any header of the tree (their helpers, internals); the
+# libraries see only their own and their dependencies' (include_root.cmake).
+include_directories(${PROJECT_SOURCE_DIR})
 add_subdirectory(core)
+# A library's include root refuses the headers of libraries it does not
+# depend on (include_roots.cmake compiles probes with each one's flags).
+add_test(NAME include_roots_refuse_wrong_arrows
+  COMMAND ${CMAKE_COMMAND} -DCOMMANDS=${CMAKE_BINARY_DIR}/compile_commands.json
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/include_roots
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/include_roots.cmake)
+set_tests_properties(include_roots_refuse_wrong_arrows PROPERTIES LABELS unit)
 # trimd and trimctl link no model numerics (nm; see no_model_numerics.cmake).
 foreach(binary trimd trimctl)
   add_test(NAME ${binary}_links_no_model_numerics

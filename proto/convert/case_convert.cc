@@ -53,12 +53,6 @@ absl::Status CheckExternal(const v1::ExternalSettings& x, const std::string& fie
 
 }  // namespace
 
-double DeadlineSeconds(const v1::Layer& layer) {
-  if (layer.deadline_s() > 0) return layer.deadline_s();
-  return core::kDeadline.Default(
-      core::ModelFromName(layer.model()).value_or(core::Model::kAnalytic));
-}
-
 namespace {
 
 absl::Status CheckPositive(const std::string& field, double v) {
@@ -188,9 +182,7 @@ absl::StatusOr<aero::RotorSpec> RotorFromProto(const v1::Rotor& r, const std::st
   }
   // Checked: exactly one of tip_mach and rpm, each > 0; rotation ccw, cw or
   // unspecified (ccw).
-  out.omega_rad_s = r.speed_case() == v1::Rotor::kTipMach
-                        ? r.tip_mach() * speed_of_sound / r.radius_m()
-                        : r.rpm() * 2.0 * std::numbers::pi / 60.0;
+  out.omega_rad_s = RotorOmega(r, speed_of_sound);
   out.rotation = r.rotation() == v1::ROTATION_CW ? aero::Rotation::kCw : aero::Rotation::kCcw;
   if (r.hub_m_size() != 0 && r.hub_m_size() != 3) {
     return Bad(field + ".hub_m", absl::StrCat("needs 3 values (got ", r.hub_m_size(), ")"));
@@ -234,16 +226,9 @@ absl::StatusOr<aero::CaseSpec> CaseFromProto(const v1::Case& c) {
     spec.rotors.push_back(std::move(*r));
   }
   const v1::Reference& ref = c.reference();
-  spec.reference.rotor_index = 0;
-  if (!ref.rotor().empty()) {
-    int found = -1;
-    for (int i = 0; i < static_cast<int>(spec.rotors.size()); ++i) {
-      if (spec.rotors[i].name == ref.rotor()) found = i;
-    }
-    if (found < 0) {
-      return Bad("case.reference.rotor", absl::StrCat("unknown rotor '", ref.rotor(), "'"));
-    }
-    spec.reference.rotor_index = found;
+  spec.reference.rotor_index = ReferenceRotorIndex(c);
+  if (spec.reference.rotor_index < 0) {
+    return Bad("case.reference.rotor", absl::StrCat("unknown rotor '", ref.rotor(), "'"));
   }
   if (ref.has_point()) {
     if (ref.point_m_size() != 3) {
@@ -267,21 +252,6 @@ absl::StatusOr<aero::CaseSpec> CaseFromProto(const v1::Case& c) {
                               : f.speed_m_s();
   return spec;
 }
-
-namespace {
-// Every catalogue rule over the layer's settings (index -1: its position is
-// not known, the rules between layers are not checked); the error names the
-// setting's wire field.
-absl::Status CheckLayerSettings(const v1::Layer& layer, int index, const std::string& field) {
-  const std::optional<core::Model> model = core::ModelFromName(layer.model());
-  if (!model) return Bad(field + ".model", core::UnknownModelMessage(layer.model()));
-  if (std::optional<core::SettingError> e =
-          core::ValidateLayerSettings(*model, index, GivenLayerSettings(layer))) {
-    return Bad(absl::StrCat(field, ".", std::string(e->setting->field)), e->message);
-  }
-  return absl::OkStatus();
-}
-}  // namespace
 
 absl::StatusOr<aero::ActuatorOptions> ActuatorOptionsFromProto(const v1::Layer& layer,
                                                                const std::string& field) {
@@ -334,17 +304,6 @@ std::vector<aero::RotorControls> RotorControlsFromSlots(const std::vector<double
        ++r) {
     const double* x = &slots_rad[static_cast<size_t>(r) * trim::kVarsPerRotor];
     out[r] = {x[trim::kShaft], x[trim::kTheta0], x[trim::kTheta1c], x[trim::kTheta1s]};
-  }
-  return out;
-}
-
-v1::TrimRequest WithModelDefaults(const v1::TrimRequest& request) {
-  v1::TrimRequest out = request;
-  for (int i = 0; i < out.layers_size(); ++i) {
-    v1::Layer* l = out.mutable_layers(i);
-    const std::optional<core::Model> model = core::ModelFromName(l->model());
-    if (!model || !CheckLayerSettings(*l, i, "layer").ok()) continue;
-    WriteModelDefaults(l);
   }
   return out;
 }
@@ -608,81 +567,6 @@ absl::StatusOr<ValidatedRequest> ValidateRequest(const v1::TrimRequest& request)
     out.trim.layers.push_back(ls);
   }
   return out;
-}
-
-bool IsExternalSolverName(const std::string& name) {
-  if (name.empty() || name.size() > 64) return false;
-  for (char c : name) {
-    if (!absl::ascii_isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-' && c != '.') {
-      return false;
-    }
-  }
-  return true;
-}
-
-std::string ExternalModelName(const std::string& solver) { return "external:" + solver; }
-
-absl::StatusOr<std::pair<std::string, std::string>> SplitExternalFlag(const std::string& value) {
-  const size_t eq = value.find('=');
-  if (eq == std::string::npos) return absl::InvalidArgumentError("expected NAME=COMMAND");
-  std::pair<std::string, std::string> out{value.substr(0, eq), value.substr(eq + 1)};
-  if (!IsExternalSolverName(out.first)) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "'", out.first, "' is not a solver name (1-64 letters, digits, '_', '-', '.')"));
-  }
-  if (absl::StripAsciiWhitespace(out.second).empty()) {
-    return absl::InvalidArgumentError("the command is empty");
-  }
-  return out;
-}
-
-v1::Loads LoadsToProto(const std::array<double, 6>& c) {
-  v1::Loads l;
-  l.set_cfx(c[0]);
-  l.set_cfy(c[1]);
-  l.set_cfz(c[2]);
-  l.set_cmx(c[3]);
-  l.set_cmy(c[4]);
-  l.set_cmz(c[5]);
-  return l;
-}
-
-std::array<double, 6> LoadsFromProto(const v1::Loads& l) {
-  return {l.cfx(), l.cfy(), l.cfz(), l.cmx(), l.cmy(), l.cmz()};
-}
-
-const char* JobStatusName(v1::JobStatus s) {
-  switch (s) {
-    case v1::JOB_STATUS_QUEUED:
-      return "queued";
-    case v1::JOB_STATUS_RUNNING:
-      return "running";
-    case v1::JOB_STATUS_CONVERGED:
-      return "converged";
-    case v1::JOB_STATUS_FAILED:
-      return "failed";
-    case v1::JOB_STATUS_CANCELLED:
-      return "cancelled";
-    default:
-      return "unknown";
-  }
-}
-
-const char* EvaluationStatusName(v1::EvaluationStatus s) {
-  switch (s) {
-    case v1::EVALUATION_STATUS_QUEUED:
-      return "queued";
-    case v1::EVALUATION_STATUS_RUNNING:
-      return "running";
-    case v1::EVALUATION_STATUS_DONE:
-      return "done";
-    case v1::EVALUATION_STATUS_FAILED:
-      return "failed";
-    case v1::EVALUATION_STATUS_CANCELLED:
-      return "cancelled";
-    default:
-      return "unknown";
-  }
 }
 
 }  // namespace rotortrim::convert

@@ -14,7 +14,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "proto/convert/case_convert.h"
+#include "proto/convert/wire.h"
 #include "server/store/content_key.h"
 
 namespace rotortrim::store {
@@ -420,16 +420,21 @@ JobRecord JobRecordOf(const v1::Job& job) {
   if (f.freestream_case() == v1::Flight::kAdvanceRatio) r.advance_ratio = f.advance_ratio();
   if (f.freestream_case() == v1::Flight::kSpeedMS) r.speed_m_s = f.speed_m_s();
   // The other of advance ratio and speed from the reference rotor's tip
-  // speed, as the models see it (a case that does not validate has none).
-  if (absl::StatusOr<aero::CaseSpec> spec = convert::CaseFromProto(req.case_()); spec.ok()) {
-    const double tip = spec->rotors[spec->reference.rotor_index].TipSpeed();
-    r.tip_speed_m_s = tip;
-    r.density_kg_m3 = spec->flight.density_kg_m3;
-    r.speed_of_sound_m_s = spec->flight.speed_of_sound_m_s;
-    if (!r.speed_m_s) r.speed_m_s = spec->flight.speed_m_s;
-    if (!r.advance_ratio && tip > 0) r.advance_ratio = spec->flight.speed_m_s / tip;
-    for (const aero::RotorSpec& rotor : spec->rotors) {
-      r.rotors.push_back({rotor.name, rotor.radius_m, rotor.TipSpeed()});
+  // speed, as the models see it (a case without a reference rotor or a
+  // positive tip speed has none).
+  const v1::Case& c = req.case_();
+  const int ref = convert::ReferenceRotorIndex(c);
+  if (ref >= 0) {
+    const double a = f.speed_of_sound_m_s();
+    const double tip = convert::RotorOmega(c.rotors(ref), a) * c.rotors(ref).radius_m();
+    if (std::isfinite(tip) && tip > 0) {
+      r.tip_speed_m_s = tip;
+      if (!r.speed_m_s && r.advance_ratio) r.speed_m_s = *r.advance_ratio * tip;
+      if (!r.advance_ratio && r.speed_m_s) r.advance_ratio = *r.speed_m_s / tip;
+      for (const v1::Rotor& rotor : c.rotors()) {
+        r.rotors.push_back(
+            {rotor.name(), rotor.radius_m(), convert::RotorOmega(rotor, a) * rotor.radius_m()});
+      }
     }
   }
   return r;

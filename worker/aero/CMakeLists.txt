@@ -14,8 +14,8 @@ add_library(rotortrim_aero STATIC
   flapping.cc
   interference.cc
   actuator_model.cc)
-# Headers are included as "worker/aero/...": the include root is the repo root.
-target_include_directories(rotortrim_aero PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../..)
+# Headers are included as "worker/aero/..." (scripts/include_root.cmake).
+rotortrim_include_root(rotortrim_aero worker/aero)
 target_link_libraries(rotortrim_aero PUBLIC rotortrim_core absl::status absl::statusor absl::strings
   Eigen3::Eigen)
 # The models are the hot code: -O3 in optimized builds (RelWithDebInfo is -O2

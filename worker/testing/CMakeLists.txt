@@ -2,6 +2,7 @@
 # offer it besides the built-in models. Built with the tests or the
 # benchmarks; never installed, so production workers do not offer it.
 add_library(rotortrim_analytic_test_model STATIC analytic_test_model.cc)
+rotortrim_include_root(rotortrim_analytic_test_model worker/testing)
 target_link_libraries(rotortrim_analytic_test_model PUBLIC rotortrim_models)
 
 # trim-worker + the analytic model (trimd --worker-binary .../trim-worker-test).

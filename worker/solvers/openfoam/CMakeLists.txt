@@ -2,7 +2,7 @@
 # (docs/openfoam.md). OpenFOAM is needed only at run time.
 add_library(rotortrim_openfoam STATIC settings.cc rotor_setup.cc mesh.cc foam_dict.cc
   case_writer.cc foam_log.cc foam_field.cc foam_runner.cc loads.cc warm_start.cc)
-target_include_directories(rotortrim_openfoam PUBLIC ${PROJECT_SOURCE_DIR})
+rotortrim_include_root(rotortrim_openfoam worker/solvers/openfoam)
 target_link_libraries(rotortrim_openfoam PUBLIC rotortrim_aero rotortrim_convert
   rotortrim_proto absl::status absl::statusor absl::strings absl::str_format)
 
