@@ -239,6 +239,7 @@ TEST(OpenFoamLog, ReadsIterationsResidualsAndThrustAcrossSplitChunks) {
       "smoothSolver:  Solving for Uy, Initial residual = 0.3, Final residual = 0.01, No Iterations "
       "1\n"
       "GAMG:  Solving for p, Initial residual = 0.05, Final residual = 0.001, No Iterations 3\n"
+      "ExecutionTime = 0.12 s  ClockTime = 0 s\n\n"
       "Time = 2\n    Effective lift = 501\n"
       "smoothSolver:  Solving for Ux, Initial residual = 0.02, Final residual = 0.01, No "
       "Iterations 1\n"
@@ -248,6 +249,9 @@ TEST(OpenFoamLog, ReadsIterationsResidualsAndThrustAcrossSplitChunks) {
   for (size_t i = 0; i < text.size(); i += 7) p.Feed(text.substr(i, 7));
   const SolverLog& log = p.log();
   EXPECT_EQ(log.iterations, 2);
+  EXPECT_EQ(log.time, "2");
+  EXPECT_EQ(log.completed, 1);
+  EXPECT_EQ(log.completed_time, "1");  // the iteration whose fields are written
   ASSERT_EQ(log.lift.size(), 2u);
   EXPECT_DOUBLE_EQ(log.lift[1], 501);
   EXPECT_DOUBLE_EQ(log.last_residual.at("U"), 0.02);

@@ -53,6 +53,7 @@ void SolverLogParser::Line(const std::string& line) {
       log.time = line.substr(7);
     } else if (StartsWith(line, "ExecutionTime = ")) {
       ++log.completed;
+      log.completed_time = log.time;
     } else if (line.find("FOAM FATAL") != std::string::npos) {
       log.fatal = true;
     } else if (StartsWith(line, "Effective lift")) {

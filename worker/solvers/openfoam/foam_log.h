@@ -13,6 +13,7 @@ struct SolverLog {
   int iterations = 0;                           // "Time = N" lines
   int completed = 0;                            // "ExecutionTime = " lines (iteration ends)
   std::string time;                             // N of the last "Time = N"
+  std::string completed_time;                   // N of the last iteration that ended
   bool fatal = false;                           // "FOAM FATAL"
   std::map<std::string, double> last_residual;  // U (max of Ux, Uy, Uz), p, k, omega
   std::vector<double> lift;                     // rotorDisk "Effective lift", N, per iteration

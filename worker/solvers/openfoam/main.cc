@@ -207,6 +207,9 @@ absl::Status Evaluation::Run(rotortrim::v1::ExternalResult* result) {
   const int window_samples = std::max(
       2, (settings->load_window + settings->write_interval - 1) / settings->write_interval);
   int read_iterations = 0;
+  // The loads of every read write time, for inspecting a run's convergence.
+  std::ofstream history_csv(case_dir_ / "loads.csv", std::ios::trunc);
+  history_csv << "iteration,cfx,cfy,cfz,cmx,cmy,cmz,settling\n";
   auto settling_now = [&]() {
     // Each coefficient's estimated distance from its limit, relative to the thrust.
     const double ct = std::abs(history[1].empty() ? 0.0 : history[1].back());
@@ -222,22 +225,16 @@ absl::Status Evaluation::Run(rotortrim::v1::ExternalResult* result) {
   bool stop_sent = false;
   double stop_settling = 0;  // the loads' settling when the stop was sent
   bool started = false;
-  auto on_output = [&](const std::string& chunk) {
-    if (!started) {
-      started = true;
-      std::cerr << "trim-openfoam: simpleFoam started (" << (case_dir_ / "log.simpleFoam").string()
-                << ")" << std::endl;
-    }
-    const int before = parser.log().completed;
-    parser.Feed(chunk);
-    const of::SolverLog& l = parser.log();
-    if (l.completed == before || stop_sent || l.completed % settings->write_interval != 0) return;
-    absl::StatusOr<of::MeshLoads> m = of::LoadsAt(parts, l.time, rho);
+  auto on_write_time = [&](const of::SolverLog& l) {
+    absl::StatusOr<of::MeshLoads> m = of::LoadsAt(parts, l.completed_time, rho);
     if (!m.ok()) return;
     const std::array<double, 6> c = of::ToCoefficients(*m, foam_case->frame, *spec).total.AsArray();
     for (int k = 0; k < 6; ++k) history[k].push_back(c[k]);
     ++read_iterations;
     stop_settling = settling_now();
+    history_csv << l.completed_time;
+    for (double v : c) history_csv << absl::StrFormat(",%.12g", v);
+    history_csv << absl::StrFormat(",%.4g", stop_settling) << std::endl;
     if (stop_settling > settings->load_tolerance || of::LargestResidual(l) > settings->residual) {
       return;
     }
@@ -246,6 +243,26 @@ absl::Status Evaluation::Run(rotortrim::v1::ExternalResult* result) {
         << of::ControlDict(settings->iterations, settings->write_interval, true);
     fs::rename(tmp, control, ec);
     stop_sent = !ec;
+  };
+  auto on_output = [&](const std::string& chunk) {
+    if (!started) {
+      started = true;
+      std::cerr << "trim-openfoam: simpleFoam started (" << (case_dir_ / "log.simpleFoam").string()
+                << ")" << std::endl;
+    }
+    // Line by line, so that every write time in the chunk is read, each as
+    // soon as its iteration has ended.
+    for (size_t start = 0; start < chunk.size();) {
+      const size_t nl = chunk.find('\n', start);
+      const size_t end = nl == std::string::npos ? chunk.size() : nl + 1;
+      const int before = parser.log().completed;
+      parser.Feed(chunk.substr(start, end - start));
+      start = end;
+      const of::SolverLog& l = parser.log();
+      if (l.completed != before && !stop_sent && l.completed % settings->write_interval == 0) {
+        on_write_time(l);
+      }
+    }
   };
   {
     const std::vector<std::string> argv =
