@@ -6,11 +6,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
+#include <vector>
 
 #include "absl/strings/match.h"
 #include "worker/aero/airfoil.h"
@@ -257,32 +260,110 @@ TEST(OpenFoamLog, ReadsIterationsResidualsAndThrustAcrossSplitChunks) {
   EXPECT_DOUBLE_EQ(log.last_residual.at("U"), 0.02);
   EXPECT_DOUBLE_EQ(log.last_residual.at("p"), 0.05);
   EXPECT_DOUBLE_EQ(LargestResidual(log), 0.05);
-  EXPECT_TRUE(std::isinf(Relative(log.lift, 1)));  // needs 2 windows + 1
-  EXPECT_TRUE(std::isinf(Relative({1, 1, NAN, 1, 1}, 2)));
+  EXPECT_TRUE(std::isinf(Relative(log.lift, 1)));  // needs kSettlingMinWindows windows + 1
+  std::vector<double> with_nan(kSettlingMinWindows * 2 + 1, 1.0);
+  EXPECT_EQ(Relative(with_nan, 2), 0.0);
+  with_nan[3] = NAN;
+  EXPECT_TRUE(std::isinf(Relative(with_nan, 2)));
   EXPECT_EQ(Tail("a\nb\nc\n", 2), "b\nc\n");
 }
 
 TEST(OpenFoamLog, SettlingEstimatesTheDistanceToTheConvergedValue) {
-  // L(n) = 500 + A q^n: the estimate is exactly A q^n / L(n) once the
-  // drift over a window is more than half the remaining distance.
+  // L(n) = 500 + A q^n: one mode, fitted exactly: the estimate is A q^n / L(n)
+  // once the drift over a window is more than the remaining distance.
   const double a = 5.0, q = 0.99;
   std::vector<double> lift;
   for (int n = 0; n <= 300; ++n) lift.push_back(500 + a * std::pow(q, n));
   EXPECT_NEAR(Relative(lift, 20), a * std::pow(q, 300) / lift.back(), 1e-12);
   // A fast decay: the last window's own spread dominates.
   std::vector<double> fast;
-  for (int n = 0; n <= 60; ++n) fast.push_back(500 + a * std::pow(0.8, n));
-  EXPECT_NEAR(Relative(fast, 20), (fast[41] - fast[60]) / fast[60], 1e-15);
+  for (int n = 0; n <= 120; ++n) fast.push_back(500 + a * std::pow(0.8, n));
+  EXPECT_NEAR(Relative(fast, 20), (fast[101] - fast[120]) / fast[120], 1e-15);
   // Not contracting (linear drift): unbounded. A two-iteration cycle: its amplitude.
   std::vector<double> drift, cycle;
-  for (int n = 0; n <= 60; ++n) {
+  for (int n = 0; n <= 120; ++n) {
     drift.push_back(500 + 0.001 * n);
     cycle.push_back(n % 2 ? 502 : 498);
   }
   EXPECT_GT(Relative(drift, 20), 1.0);
   EXPECT_NEAR(Relative(cycle, 20), 4.0 / 498, 1e-15);
   // Converged to round-off.
-  EXPECT_EQ(Relative(std::vector<double>(41, 269.43), 20), 0.0);
+  EXPECT_EQ(Relative(std::vector<double>(121, 269.43), 20), 0.0);
+  // Too short for the span of kSettlingMinWindows windows.
+  EXPECT_TRUE(std::isinf(Relative(std::vector<double>(120, 269.43), 20)));
+}
+
+// The estimate that used only the changes over the last two windows, d1 r /
+// (1 - r) with r = d1 / d2, or the last window's spread if larger.
+double TwoWindowRelative(const std::vector<double>& v, int w) {
+  const size_t n = v.size();
+  if (n < 2 * static_cast<size_t>(w) + 1) return std::numeric_limits<double>::infinity();
+  double within = 0;
+  for (size_t i = n - w; i < n; ++i) within = std::max(within, std::abs(v[i] - v.back()));
+  const double d1 = std::abs(v.back() - v[n - 1 - w]),
+               d2 = std::abs(v[n - 1 - w] - v[n - 1 - 2 * w]);
+  const double r = d1 / d2;
+  const double remaining = r < 1 ? d1 * r / (1 - r) : std::numeric_limits<double>::infinity();
+  return std::max(within, remaining) / std::abs(v.back());
+}
+
+// Sampled histories whose limit is known (1): where each estimate first
+// passes the tolerance, and whether the new one ever passes it short of the
+// limit. The window is 4 samples, as the adapter's defaults give (20
+// iterations written every 5).
+struct StopPoint {
+  long two_window = -1, settling = -1;                    // first sample within the tolerance
+  double two_window_distance = 0, settling_distance = 0;  // the true distance there
+  long short_stops = 0;     // samples where the estimate passes but the true distance does not
+  long underestimates = 0;  // samples where the estimate is below the true distance
+};
+StopPoint Stops(double (*history)(int), double tolerance) {
+  constexpr int kWindow = 4;
+  StopPoint s;
+  std::vector<double> v;
+  for (int n = 0; n < 2000; ++n) {
+    v.push_back(history(n));
+    const double truth = std::abs(v.back() - 1) / std::abs(v.back());
+    const double old = TwoWindowRelative(v, kWindow);
+    const double now = Relative(v, kWindow);
+    if (s.two_window < 0 && old <= tolerance) s.two_window = n, s.two_window_distance = truth;
+    if (s.settling < 0 && now <= tolerance) s.settling = n, s.settling_distance = truth;
+    if (now <= tolerance && truth > tolerance) ++s.short_stops;
+    if (now < truth * (1 - 1e-6)) ++s.underestimates;
+  }
+  return s;
+}
+
+TEST(OpenFoamLog, SettlingIsABoundForTwoRatesAndDampedOscillations) {
+  const double tol = 1e-4;
+  // A fast start and a slow mode of the other sign: the history passes its
+  // limit and comes back. The two-window estimate stops at the turn, 17
+  // tolerances away; the fit of two modes is exact and never below the truth.
+  StopPoint s =
+      Stops([](int n) { return 1 + 0.05 * std::pow(0.8, n) - 0.004 * std::pow(0.97, n); }, tol);
+  EXPECT_GT(s.two_window_distance, 10 * tol) << s.two_window;
+  EXPECT_GT(s.settling, s.two_window);
+  EXPECT_LE(s.settling_distance, tol) << s.settling;
+  EXPECT_EQ(s.short_stops, 0);
+  EXPECT_EQ(s.underestimates, 0);
+  // A damped oscillation (period 60 samples, 3 % decay per sample): the
+  // two-window estimate stops near an extremum, 40 tolerances away.
+  s = Stops([](int n) { return 1 + 0.01 * std::pow(0.97, n) * std::cos(2 * kPi * n / 60); }, tol);
+  EXPECT_GT(s.two_window_distance, 10 * tol) << s.two_window;
+  EXPECT_LE(s.settling_distance, tol) << s.settling;
+  EXPECT_EQ(s.short_stops, 0);
+  EXPECT_EQ(s.underestimates, 0);
+  // Three modes (a fast start and a damped oscillation), more than the fit
+  // represents: its misfit keeps the estimate from passing short.
+  s = Stops(
+      [](int n) {
+        return 1 + 0.05 * std::pow(0.8, n) +
+               0.003 * std::pow(0.985, n) * std::cos(2 * kPi * n / 120);
+      },
+      tol);
+  EXPECT_GT(s.two_window_distance, 10 * tol) << s.two_window;
+  EXPECT_LE(s.settling_distance, tol) << s.settling;
+  EXPECT_EQ(s.short_stops, 0);
 }
 
 TEST(OpenFoamField, ReadsUniformAndNonuniformFieldsAndRejectsNan) {

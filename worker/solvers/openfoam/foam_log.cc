@@ -77,25 +77,61 @@ void SolverLogParser::Line(const std::string& line) {
   }
 }
 
-double SettlingDistance(const std::vector<double>& lift, int window, double floor) {
+double SettlingDistance(const std::vector<double>& values, int window, double floor) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  const long n = static_cast<long>(lift.size());
-  if (window < 1 || n < 2L * window + 1) return kInf;
-  const double last = lift.back();
-  if (!std::isfinite(last)) return kInf;
+  const long n = static_cast<long>(values.size());
+  const long w = window;
+  if (w < 1 || n < kSettlingMinWindows * w + 1) return kInf;
+  // The span: the later half of the history, at least kSettlingMinWindows
+  // and at most kSettlingMaxWindows windows, in whole windows.
+  const long windows = std::clamp<long>((n - 1) / 2 / w, kSettlingMinWindows, kSettlingMaxWindows);
+  const long first = n - 1 - windows * w;
+  const double last = values.back();
   double within = 0;
-  for (long i = n - 2L * window - 1; i < n; ++i) {
-    if (!std::isfinite(lift[i])) return kInf;
-    if (i >= n - window) within = std::max(within, std::abs(lift[i] - last));
+  for (long i = first; i < n; ++i) {
+    if (!std::isfinite(values[i])) return kInf;
+    if (i >= n - w) within = std::max(within, std::abs(values[i] - last));
   }
-  const double d1 = std::abs(last - lift[n - 1 - window]);
-  const double d2 = std::abs(lift[n - 1 - window] - lift[n - 1 - 2L * window]);
-  double remaining = d1;
-  if (d1 > floor) {
-    const double r = d2 > 0 ? d1 / d2 : kInf;
-    remaining = r < 1 ? d1 * r / (1 - r) : kInf;
+  // The window changes e[j] = v(first + j + w) - v(first + j).
+  std::vector<double> e(static_cast<size_t>(windows * w - w + 1));
+  double largest = 0;
+  for (size_t j = 0; j < e.size(); ++j) {
+    e[j] = values[first + j + w] - values[first + j];
+    largest = std::max(largest, std::abs(e[j]));
   }
-  return std::max(within, remaining);
+  if (largest <= floor) return std::max(within, largest);  // settled to noise
+  // Least squares for e[j] = a1 e[j - w] + a2 e[j - 2w] (normal equations).
+  double g11 = 0, g12 = 0, g22 = 0, h1 = 0, h2 = 0;
+  for (size_t j = 2 * w; j < e.size(); ++j) {
+    const double c1 = e[j - w], c2 = e[j - 2 * w];
+    g11 += c1 * c1;
+    g12 += c1 * c2;
+    g22 += c2 * c2;
+    h1 += c1 * e[j];
+    h2 += c2 * e[j];
+  }
+  double a1 = 0, a2 = 0;
+  const double det = g11 * g22 - g12 * g12;
+  if (det > 1e-9 * g11 * g22) {
+    a1 = (h1 * g22 - h2 * g12) / det;
+    a2 = (h2 * g11 - h1 * g12) / det;
+  } else if (g11 > 0) {
+    a1 = h1 / g11;  // one mode (the two columns are proportional)
+  } else {
+    return kInf;
+  }
+  // Spectral radius of the recurrence: the roots of z^2 - a1 z - a2.
+  const double disc = a1 * a1 + 4 * a2;
+  const double rho = disc >= 0 ? (std::abs(a1) + std::sqrt(disc)) / 2 : std::sqrt(-a2);
+  if (!(rho < 1)) return kInf;
+  double misfit = 0;
+  for (size_t j = 2 * w; j < e.size(); ++j) {
+    misfit = std::max(misfit, std::abs(a1 * e[j - w] + a2 * e[j - 2 * w] - e[j]));
+  }
+  // The recurrence's remaining sum of the window changes from the last value.
+  const double en = e.back(), ep = e[e.size() - 1 - w];
+  const double tail = ((a1 + a2) * en + a2 * ep) / (1 - a1 - a2);
+  return std::max(within, std::abs(tail) + misfit / (1 - rho));
 }
 
 std::string Tail(const std::string& text, int lines) {

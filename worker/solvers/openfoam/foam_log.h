@@ -38,16 +38,24 @@ SolverLog ParseSolverLog(const std::string& text);
 // infinity if there is none.
 double LargestResidual(const SolverLog& log);
 
-// The estimated distance of a converging history from its limit: the
-// larger of (a) the largest |values[i] - values.back()| over the last
-// `window` entries (an oscillation or a drift within the window) and (b)
-// what a geometric convergence at the observed rate still has to go: with
-// the changes over the last two windows d1 = |v(n) - v(n-w)|, d2 = |v(n-w) -
-// v(n-2w)| and r = d1 / d2, d1 r / (1 - r) (infinite when r >= 1). A d1 at
-// or below `floor` is taken as the distance itself (noise about a converged
-// value, not extrapolated). Infinity with fewer than 2 window + 1 entries or
-// a value that is not finite. A drift of 1e-4 per window that slows by only
-// 10 % per window is 9e-4 from its end, which (a) alone would pass.
+// The estimated distance of a converging history from its limit, from the
+// changes over a window, e(k) = v(k) - v(k - window), over a span of the
+// later half of the history (at least kSettlingMinWindows, at most
+// kSettlingMaxWindows windows): the least-squares fit of the two-term
+// recurrence e(k) = a1 e(k - window) + a2 e(k - 2 window), which a sum of two
+// geometric modes obeys exactly (two rates, or a damped oscillation), gives
+// the sum of the changes still to come from the last value; to it is added
+// the fit's largest misfit over the span divided by (1 - rho), rho the
+// recurrence's spectral radius per window (what the recurrence does not
+// explain, accumulated over its tail). The result is the larger of that and
+// the spread |values[i] - values.back()| over the last window (an
+// oscillation within it). Infinite when the recurrence does not contract
+// (rho >= 1), with fewer than kSettlingMinWindows windows + 1 entries, or
+// with a value that is not finite. When every change over the span is at or
+// below `floor` the largest of them is taken as it is (noise about a
+// converged value).
+inline constexpr long kSettlingMinWindows = 6;
+inline constexpr long kSettlingMaxWindows = 50;
 double SettlingDistance(const std::vector<double>& values, int window, double floor);
 
 // The last `lines` lines of `text`.
