@@ -8,11 +8,14 @@
 #include <sqlite3.h>
 #include <stdlib.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <set>
@@ -171,20 +174,23 @@ TEST_F(OpenFoamTest, WarmStartGivesTheColdLoadsInFewerIterations) {
   EXPECT_NE(warm.stderr_text.find("warm start from warm-a"), std::string::npos) << warm.stderr_text;
   EXPECT_NE(cold.stderr_text.find("cold start"), std::string::npos);
 
-  // Same loads within the convergence tolerance: each coefficient within 1e-4
-  // of C_T of its limit, so within 2e-4 of C_T of each other (5e-4 allowed).
+  // Same loads within the convergence tolerance (load_tolerance 1e-4 of C_T,
+  // the default): the answer does not depend on the start.
   const double ct_cold = cold.result["loads"]["cfy"];
   EXPECT_GT(ct_cold, 0.0);
+  double largest = 0;  // of the six differences, relative to C_T
   for (const char* k : {"cfx", "cfy", "cfz", "cmx", "cmy", "cmz"}) {
-    EXPECT_NEAR(double(warm.result["loads"][k]), double(cold.result["loads"][k]), 5e-4 * ct_cold)
-        << k;
+    const double d = double(warm.result["loads"][k]) - double(cold.result["loads"][k]);
+    EXPECT_LE(std::abs(d), 1e-4 * ct_cold) << k;
+    largest = std::max(largest, std::abs(d) / ct_cold);
   }
   EXPECT_GT(double(a.result["loads"]["cfy"]), 0.0);
   EXPECT_LT(double(a.result["loads"]["cfy"]), ct_cold);  // less pitch, less thrust
   ASSERT_GT(cold.iterations, 0) << cold.stderr_text;
   ASSERT_GT(warm.iterations, 0) << warm.stderr_text;
   EXPECT_LT(warm.iterations, cold.iterations);
-  std::cout << "cold " << cold.iterations << " iterations, warm " << warm.iterations << "\n";
+  std::cout << "cold " << cold.iterations << " iterations, warm " << warm.iterations
+            << ", loads differ by " << largest << " of C_T at most\n";
   // Per-rotor loads as trim-eval writes them; CMY < 0 for a ccw rotor (torque opposes it).
   EXPECT_EQ(cold.result["rotor_loads"][0]["rotor"], "rotor");
   EXPECT_LT(double(cold.result["loads"]["cmy"]), 0.0);
