@@ -277,20 +277,20 @@ TEST(OpenFoamLog, SettlingEstimatesTheDistanceToTheConvergedValue) {
   EXPECT_NEAR(Relative(lift, 20), a * std::pow(q, 300) / lift.back(), 1e-12);
   // A fast decay: the last window's own spread dominates.
   std::vector<double> fast;
-  for (int n = 0; n <= 120; ++n) fast.push_back(500 + a * std::pow(0.8, n));
-  EXPECT_NEAR(Relative(fast, 20), (fast[101] - fast[120]) / fast[120], 1e-15);
+  for (int n = 0; n <= 200; ++n) fast.push_back(500 + a * std::pow(0.8, n));
+  EXPECT_NEAR(Relative(fast, 20), (fast[181] - fast[200]) / fast[200], 1e-15);
   // Not contracting (linear drift): unbounded. A two-iteration cycle: its amplitude.
   std::vector<double> drift, cycle;
-  for (int n = 0; n <= 120; ++n) {
+  for (int n = 0; n <= 200; ++n) {
     drift.push_back(500 + 0.001 * n);
     cycle.push_back(n % 2 ? 502 : 498);
   }
   EXPECT_GT(Relative(drift, 20), 1.0);
   EXPECT_NEAR(Relative(cycle, 20), 4.0 / 498, 1e-15);
   // Converged to round-off.
-  EXPECT_EQ(Relative(std::vector<double>(121, 269.43), 20), 0.0);
+  EXPECT_EQ(Relative(std::vector<double>(201, 269.43), 20), 0.0);
   // Too short for the span of kSettlingMinWindows windows.
-  EXPECT_TRUE(std::isinf(Relative(std::vector<double>(120, 269.43), 20)));
+  EXPECT_TRUE(std::isinf(Relative(std::vector<double>(200, 269.43), 20)));
 }
 
 // The estimate that used only the changes over the last two windows, d1 r /

@@ -54,7 +54,7 @@ double LargestResidual(const SolverLog& log);
 // with a value that is not finite. When every change over the span is at or
 // below `floor` the largest of them is taken as it is (noise about a
 // converged value).
-inline constexpr long kSettlingMinWindows = 6;
+inline constexpr long kSettlingMinWindows = 10;
 inline constexpr long kSettlingMaxWindows = 50;
 double SettlingDistance(const std::vector<double>& values, int window, double floor);
 
