@@ -27,6 +27,7 @@
 #include "core/case_settings.h"
 #include "core/layer_settings.h"
 #include "core/model_catalogue.h"
+#include "core/rotor_geometry.h"
 #include "core/scalar_text.h"
 #include "core/trim_problem.h"
 #include "proto/convert/case_fields.h"
@@ -197,9 +198,10 @@ class Parser {
   bool Bool(const yaml::Node& n, const std::string& path);
   std::string String(const yaml::Node& n, const std::string& path);
   std::vector<double> Numbers(const yaml::Node& n, const std::string& path, size_t count);
-  double Positive(const Entry& e, const std::string& path);
-  void ParseTable(const yaml::Node& n, const std::string& path, bool positive,
-                  v1::RadialTable* table);
+  // A list of [r/R, value] (its values' rules: core::ValidateRotorGeometry).
+  void ParseTable(const yaml::Node& n, const std::string& path, v1::RadialTable* table);
+  // Fails with a rule of the rotor's structured values, at the value.
+  [[noreturn]] void FailGeometry(const core::GeometryError& e, const MapView& rotor);
 
   void ParseFlight(const MapView& top, v1::Flight* flight);
   void ParseRotor(const yaml::Node& n, const std::string& path, v1::Rotor* rotor);
@@ -396,31 +398,13 @@ std::vector<double> Parser::Numbers(const yaml::Node& n, const std::string& path
   return out;
 }
 
-double Parser::Positive(const Entry& e, const std::string& path) {
-  const double v = Number(e.value, path);
-  if (!(v > 0)) Fail(e.value, path, absl::StrCat("must be > 0, got ", e.value.Scalar()));
-  return v;
-}
-
-void Parser::ParseTable(const yaml::Node& n, const std::string& path, bool positive,
-                        v1::RadialTable* table) {
-  if (!n.IsSequence() || n.size() == 0) {
+void Parser::ParseTable(const yaml::Node& n, const std::string& path, v1::RadialTable* table) {
+  if (!n.IsSequence()) {
     Fail(n, path,
-         absl::StrCat("expected a number or a table [[r/R, value], ...], got ",
-                      n.IsSequence() ? "an empty list" : Describe(n)));
+         absl::StrCat("expected a number or a table [[r/R, value], ...], got ", Describe(n)));
   }
   for (size_t i = 0; i < n.size(); ++i) {
-    const std::string row_path = Index(path, i);
-    const std::vector<double> row = Numbers(n[i], row_path, 2);
-    if (row[0] < 0 || row[0] > 1) {
-      Fail(n[i][0], Index(row_path, 0), absl::StrCat("r/R must be in [0, 1], got ", row[0]));
-    }
-    if (i > 0 && row[0] <= table->r_over_r(static_cast<int>(i) - 1)) {
-      Fail(n[i][0], Index(row_path, 0), "r/R must be strictly increasing");
-    }
-    if (positive && !(row[1] > 0)) {
-      Fail(n[i][1], Index(row_path, 1), absl::StrCat("must be > 0, got ", row[1]));
-    }
+    const std::vector<double> row = Numbers(n[i], Index(path, i), 2);
     table->add_r_over_r(row[0]);
     table->add_value(row[1]);
   }
@@ -525,12 +509,9 @@ void Parser::ParseAirfoil(const yaml::Node& n, const std::string& path, v1::Airf
   if (n.IsMap()) {
     const MapView m = Map(n, path, {"lift_slope", "cd0"});
     airfoil->mutable_linear()->set_lift_slope_per_rad(
-        Positive(m.Require("lift_slope"), m.PathOf("lift_slope")));
+        Number(m.Require("lift_slope").value, m.PathOf("lift_slope")));
     double cd0 = 0;
-    if (const std::optional<Entry> e = m.Get("cd0")) {
-      cd0 = Number(e->value, m.PathOf("cd0"));
-      if (cd0 < 0) Fail(e->value, m.PathOf("cd0"), absl::StrCat("must be >= 0, got ", cd0));
-    }
+    if (const std::optional<Entry> e = m.Get("cd0")) cd0 = Number(e->value, m.PathOf("cd0"));
     airfoil->mutable_linear()->set_cd0(cd0);
     return;
   }
@@ -576,14 +557,14 @@ void Parser::ParseRotor(const yaml::Node& n, const std::string& path, v1::Rotor*
   {
     const Entry e = m.Require("chord");
     if (e.value.IsSequence()) {
-      ParseTable(e.value, m.PathOf("chord"), true, rotor->mutable_chord_table_m());
+      ParseTable(e.value, m.PathOf("chord"), rotor->mutable_chord_table_m());
     } else {
-      rotor->set_chord_m(Positive(e, m.PathOf("chord")));
+      rotor->set_chord_m(Number(e.value, m.PathOf("chord")));
     }
   }
   if (const std::optional<Entry> e = m.Get("twist")) {
     if (e->value.IsSequence()) {
-      ParseTable(e->value, m.PathOf("twist"), false, rotor->mutable_twist_table_deg());
+      ParseTable(e->value, m.PathOf("twist"), rotor->mutable_twist_table_deg());
     } else {
       rotor->set_twist_deg(Number(e->value, m.PathOf("twist")));
     }
@@ -601,6 +582,40 @@ void Parser::ParseRotor(const yaml::Node& n, const std::string& path, v1::Rotor*
   std::vector<double> hub = {0.0, 0.0, 0.0};
   if (const std::optional<Entry> e = m.Get("hub")) hub = Numbers(e->value, m.PathOf("hub"), 3);
   for (double v : hub) rotor->add_hub_m(v);
+  if (const std::optional<core::GeometryError> e =
+          core::ValidateRotorGeometry(convert::GivenRotorGeometryOf(*rotor))) {
+    FailGeometry(*e, m);
+  }
+}
+
+void Parser::FailGeometry(const core::GeometryError& e, const MapView& rotor) {
+  using M = core::GeometryPath::Member;
+  using F = core::GeometryPath::Field;
+  const core::GeometryPath& p = e.path;
+  const char* key = p.member == M::kChord   ? "chord"
+                    : p.member == M::kTwist ? "twist"
+                    : p.member == M::kHub   ? "hub"
+                                            : "airfoil";
+  const std::optional<Entry> entry = rotor.Get(key);
+  if (!entry) Fail(rotor.node(), rotor.PathOf(key), e.message);
+  yaml::Node node = entry->value;
+  std::string path = rotor.PathOf(key);
+  if (p.row >= 0 && node.IsSequence() && static_cast<size_t>(p.row) < node.size()) {
+    node = node[p.row];
+    path = Index(path, p.row);
+    if (p.member == M::kChord || p.member == M::kTwist || p.member == M::kStations) {
+      // A table row [r/R, value] or a station [r/R, airfoil].
+      const size_t column = p.field == F::kRadius ? 0 : 1;
+      node = node[column];
+      path = Index(path, column);
+    }
+  }
+  if ((p.field == F::kLiftSlope || p.field == F::kCd0) && node.IsMap()) {
+    const char* sub = p.field == F::kLiftSlope ? "lift_slope" : "cd0";
+    if (node[sub].IsDefined()) node = node[sub];
+    path = Join(path, sub);
+  }
+  Fail(node, path, e.message);
 }
 
 void Parser::ParseAirfoilStations(const yaml::Node& n, const std::string& path, v1::Rotor* rotor) {
@@ -618,12 +633,6 @@ void Parser::ParseAirfoilStations(const yaml::Node& n, const std::string& path, 
                         row.IsSequence() ? absl::StrCat("a list of ", row.size()) : Describe(row)));
     }
     const double r = Number(row[0], Index(row_path, 0));
-    if (r < 0 || r > 1) {
-      Fail(row[0], Index(row_path, 0), absl::StrCat("r/R must be in [0, 1], got ", r));
-    }
-    if (i > 0 && r <= rotor->airfoil_stations(static_cast<int>(i) - 1).r_over_r()) {
-      Fail(row[0], Index(row_path, 0), "r/R must be strictly increasing");
-    }
     v1::AirfoilStation* station = rotor->add_airfoil_stations();
     station->set_r_over_r(r);
     ParseAirfoil(row[1], Index(row_path, 1), station->mutable_airfoil());

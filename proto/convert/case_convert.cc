@@ -16,6 +16,7 @@
 #include "core/layer_settings.h"
 #include "core/model_catalogue.h"
 #include "core/names.h"
+#include "core/rotor_geometry.h"
 #include "core/trim_problem.h"
 #include "proto/convert/case_fields.h"
 #include "proto/convert/layer_fields.h"
@@ -55,67 +56,32 @@ absl::Status CheckExternal(const v1::ExternalSettings& x, const std::string& fie
 
 namespace {
 
-absl::Status CheckPositive(const std::string& field, double v) {
-  if (!std::isfinite(v) || v <= 0) return Bad(field, absl::StrCat("must be > 0 (got ", v, ")"));
-  return absl::OkStatus();
-}
-
-absl::StatusOr<aero::RadialDistribution> TableFromProto(const v1::RadialTable& t,
-                                                        const std::string& field, double scale,
-                                                        bool positive) {
-  if (t.r_over_r_size() == 0) return Bad(field, "table is empty");
-  if (t.r_over_r_size() != t.value_size()) {
-    return Bad(field, absl::StrCat("r_over_r has ", t.r_over_r_size(), " entries but value has ",
-                                   t.value_size()));
-  }
+// Checked by core::ValidateRotorGeometry.
+aero::RadialDistribution TableFromProto(const v1::RadialTable& t, double scale) {
   aero::RadialDistribution d;
   for (int i = 0; i < t.r_over_r_size(); ++i) {
-    const std::string f = absl::StrCat(field, "[", i, "]");
-    const double r = t.r_over_r(i), v = t.value(i);
-    if (!std::isfinite(r) || r < 0 || r > 1) {
-      return Bad(f, absl::StrCat("r/R must be in [0, 1] (got ", r, ")"));
-    }
-    if (i > 0 && r <= t.r_over_r(i - 1)) return Bad(f, "r/R must be strictly increasing");
-    if (positive) {
-      if (absl::Status s = CheckPositive(f, v); !s.ok()) return s;
-    } else if (absl::Status s = CheckFinite(f, v); !s.ok()) {
-      return s;
-    }
-    d.r_over_r.push_back(r);
-    d.value.push_back(v * scale);
+    d.r_over_r.push_back(t.r_over_r(i));
+    d.value.push_back(t.value(i) * scale);
   }
   return d;
 }
 
-absl::StatusOr<aero::AirfoilSpec> AirfoilFromProto(const v1::Airfoil& af,
-                                                   const std::string& field) {
+// Checked by core::ValidateRotorGeometry.
+aero::AirfoilSpec AirfoilFromProto(const v1::Airfoil& af) {
   aero::AirfoilSpec out;
   switch (af.kind_case()) {
-    case v1::Airfoil::kBuiltin:
-      if (af.builtin().empty()) return Bad(field + ".builtin", "must not be empty");
-      out.kind = aero::AirfoilSpec::Kind::kBuiltin;
-      out.name = af.builtin();
-      break;
     case v1::Airfoil::kC81Path:
-      if (af.c81_path().empty()) return Bad(field + ".c81_path", "must not be empty");
       out.kind = aero::AirfoilSpec::Kind::kC81File;
       out.name = af.c81_path();
       break;
     case v1::Airfoil::kLinear:
-      if (absl::Status s =
-              CheckPositive(field + ".linear.lift_slope_per_rad", af.linear().lift_slope_per_rad());
-          !s.ok())
-        return s;
-      if (!std::isfinite(af.linear().cd0()) || af.linear().cd0() < 0) {
-        return Bad(field + ".linear.cd0",
-                   absl::StrCat("must be >= 0 (got ", af.linear().cd0(), ")"));
-      }
       out.kind = aero::AirfoilSpec::Kind::kLinear;
       out.lift_slope_per_rad = af.linear().lift_slope_per_rad();
       out.cd0 = af.linear().cd0();
       break;
     default:
-      return Bad(field, "missing");
+      out.kind = aero::AirfoilSpec::Kind::kBuiltin;
+      out.name = af.builtin();
   }
   return out;
 }
@@ -127,71 +93,34 @@ absl::StatusOr<aero::RotorSpec> RotorFromProto(const v1::Rotor& r, const std::st
           core::ValidateRotorSettings(GivenRotorSettings(r))) {
     return Bad(absl::StrCat(field, ".", std::string(e->setting->field)), e->message);
   }
+  if (std::optional<core::GeometryError> e = core::ValidateRotorGeometry(GivenRotorGeometryOf(r))) {
+    return Bad(absl::StrCat(field, ".", GeometryWireField(r, e->path)), e->message);
+  }
   out.name = r.name();
   out.blades = r.blades();
   out.radius_m = r.radius_m();
   out.root_cutout = r.root_cutout();
-  switch (r.chord_case()) {
-    case v1::Rotor::kChordM:
-      if (absl::Status s = CheckPositive(field + ".chord_m", r.chord_m()); !s.ok()) return s;
-      out.chord_m = aero::RadialDistribution::Constant(r.chord_m());
-      break;
-    case v1::Rotor::kChordTableM: {
-      auto t = TableFromProto(r.chord_table_m(), field + ".chord_table_m", 1.0, true);
-      if (!t.ok()) return t.status();
-      out.chord_m = *t;
-      break;
-    }
-    default:
-      return Bad(field + ".chord", "missing");
+  if (r.chord_case() == v1::Rotor::kChordM) {
+    out.chord_m = aero::RadialDistribution::Constant(r.chord_m());
+  } else {
+    out.chord_m = TableFromProto(r.chord_table_m(), 1.0);
   }
-  switch (r.twist_case()) {
-    case v1::Rotor::kTwistDeg:
-      if (absl::Status s = CheckFinite(field + ".twist_deg", r.twist_deg()); !s.ok()) return s;
-      out.twist_linear_rad = r.twist_deg() * kDeg;
-      break;
-    case v1::Rotor::kTwistTableDeg: {
-      auto t = TableFromProto(r.twist_table_deg(), field + ".twist_table_deg", kDeg, false);
-      if (!t.ok()) return t.status();
-      out.twist_table_rad = *t;
-      break;
-    }
-    default:
-      out.twist_linear_rad = 0;
+  if (r.twist_case() == v1::Rotor::kTwistTableDeg) {
+    out.twist_table_rad = TableFromProto(r.twist_table_deg(), kDeg);
+  } else {
+    out.twist_linear_rad = r.twist_deg() * kDeg;  // 0 when not given
   }
-  if (r.airfoil_stations_size() == 0) {
-    auto af = AirfoilFromProto(r.airfoil(), field + ".airfoil");
-    if (!af.ok()) return af.status();
-    out.airfoil = *std::move(af);
-  }
-  for (int k = 0; k < r.airfoil_stations_size(); ++k) {
+  if (r.airfoil_stations_size() == 0) out.airfoil = AirfoilFromProto(r.airfoil());
+  for (const v1::AirfoilStation& st : r.airfoil_stations()) {
     // Spanwise stations replace `airfoil` (which may be left unset).
-    const v1::AirfoilStation& st = r.airfoil_stations(k);
-    const std::string f = absl::StrCat(field, ".airfoil_stations[", k, "]");
-    if (!std::isfinite(st.r_over_r()) || st.r_over_r() < 0 || st.r_over_r() > 1) {
-      return Bad(f + ".r_over_r", absl::StrCat("must be in [0, 1] (got ", st.r_over_r(), ")"));
-    }
-    if (k > 0 && st.r_over_r() <= r.airfoil_stations(k - 1).r_over_r()) {
-      return Bad(f + ".r_over_r",
-                 absl::StrCat("must be strictly increasing (got ", st.r_over_r(), " after ",
-                              r.airfoil_stations(k - 1).r_over_r(), ")"));
-    }
-    auto af = AirfoilFromProto(st.airfoil(), f + ".airfoil");
-    if (!af.ok()) return af.status();
-    out.airfoil_stations.push_back(aero::AirfoilStation{st.r_over_r(), *std::move(af)});
+    out.airfoil_stations.push_back(
+        aero::AirfoilStation{st.r_over_r(), AirfoilFromProto(st.airfoil())});
   }
   // Checked: exactly one of tip_mach and rpm, each > 0; rotation ccw, cw or
   // unspecified (ccw).
   out.omega_rad_s = RotorOmega(r, speed_of_sound);
   out.rotation = r.rotation() == v1::ROTATION_CW ? aero::Rotation::kCw : aero::Rotation::kCcw;
-  if (r.hub_m_size() != 0 && r.hub_m_size() != 3) {
-    return Bad(field + ".hub_m", absl::StrCat("needs 3 values (got ", r.hub_m_size(), ")"));
-  }
-  for (int i = 0; i < r.hub_m_size(); ++i) {
-    if (absl::Status s = CheckFinite(absl::StrCat(field, ".hub_m[", i, "]"), r.hub_m(i)); !s.ok())
-      return s;
-    out.hub_m[i] = r.hub_m(i);
-  }
+  for (int i = 0; i < r.hub_m_size(); ++i) out.hub_m[i] = r.hub_m(i);
   // Checked: rigid (or unspecified) without hinge_offset and lock_number, or
   // articulated with its rules.
   out.flap = r.flap() == v1::FLAP_MODEL_ARTICULATED ? aero::FlapModel::kArticulated

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <string>
 
+#include "absl/strings/str_cat.h"
 #include "core/check.h"
 #include "google/protobuf/descriptor.h"
 #include "proto/convert/layer_fields.h"
@@ -129,6 +130,91 @@ void WriteCaseSettings(Message* message, core::CaseLevel level,
     v.text = std::string(s->DefaultChoice());
     SetCaseSetting(message, *s, v);
   }
+}
+
+namespace {
+
+core::GivenRadialTable TableOf(const v1::RadialTable& t) {
+  return core::GivenRadialTable{{t.r_over_r().begin(), t.r_over_r().end()},
+                                {t.value().begin(), t.value().end()}};
+}
+
+core::GivenAirfoil AirfoilOf(const v1::Airfoil& a) {
+  core::GivenAirfoil out;
+  switch (a.kind_case()) {
+    case v1::Airfoil::kBuiltin:
+      out.kind = core::GivenAirfoil::Kind::kBuiltin;
+      out.name = a.builtin();
+      break;
+    case v1::Airfoil::kC81Path:
+      out.kind = core::GivenAirfoil::Kind::kC81;
+      out.name = a.c81_path();
+      break;
+    case v1::Airfoil::kLinear:
+      out.kind = core::GivenAirfoil::Kind::kLinear;
+      out.lift_slope_per_rad = a.linear().lift_slope_per_rad();
+      out.cd0 = a.linear().cd0();
+      break;
+    default:
+      break;
+  }
+  return out;
+}
+
+std::string AirfoilField(const core::GeometryPath& p) {
+  using F = core::GeometryPath::Field;
+  if (p.field == F::kLiftSlope) return ".linear.lift_slope_per_rad";
+  if (p.field == F::kCd0) return ".linear.cd0";
+  return "";
+}
+
+}  // namespace
+
+core::GivenRotorGeometry GivenRotorGeometryOf(const v1::Rotor& rotor) {
+  core::GivenRotorGeometry g;
+  if (rotor.chord_case() == v1::Rotor::kChordM) g.chord_m = rotor.chord_m();
+  if (rotor.chord_case() == v1::Rotor::kChordTableM)
+    g.chord_table_m = TableOf(rotor.chord_table_m());
+  if (rotor.twist_case() == v1::Rotor::kTwistDeg) g.twist_deg = rotor.twist_deg();
+  if (rotor.twist_case() == v1::Rotor::kTwistTableDeg) {
+    g.twist_table_deg = TableOf(rotor.twist_table_deg());
+  }
+  g.airfoil = AirfoilOf(rotor.airfoil());
+  for (const v1::AirfoilStation& st : rotor.airfoil_stations()) {
+    g.stations.push_back(core::GivenAirfoilStation{st.r_over_r(), AirfoilOf(st.airfoil())});
+  }
+  g.hub_m.assign(rotor.hub_m().begin(), rotor.hub_m().end());
+  return g;
+}
+
+std::string GeometryWireField(const v1::Rotor& rotor, const core::GeometryPath& p) {
+  using M = core::GeometryPath::Member;
+  using F = core::GeometryPath::Field;
+  auto table = [&](const char* name) {
+    std::string f = name;
+    if (p.row >= 0) {
+      absl::StrAppend(&f, p.field == F::kRadius ? ".r_over_r[" : ".value[", p.row, "]");
+    }
+    return f;
+  };
+  switch (p.member) {
+    case M::kChord:
+      if (rotor.chord_case() == v1::Rotor::kChordTableM) return table("chord_table_m");
+      return rotor.chord_case() == v1::Rotor::kChordM ? "chord_m" : "chord";
+    case M::kTwist:
+      if (rotor.twist_case() == v1::Rotor::kTwistTableDeg) return table("twist_table_deg");
+      return "twist_deg";
+    case M::kAirfoil:
+      return absl::StrCat("airfoil", AirfoilField(p));
+    case M::kStations: {
+      std::string f = absl::StrCat("airfoil_stations[", p.row, "]");
+      if (p.field == F::kRadius) return f + ".r_over_r";
+      return absl::StrCat(f, ".airfoil", AirfoilField(p));
+    }
+    case M::kHub:
+      return p.row >= 0 ? absl::StrCat("hub_m[", p.row, "]") : std::string("hub_m");
+  }
+  return "";
 }
 
 }  // namespace rotortrim::convert

@@ -7,7 +7,10 @@
 // not zero is a value (density 0), checked as one.
 #pragma once
 
+#include <string>
+
 #include "core/case_settings.h"
+#include "core/rotor_geometry.h"
 #include "google/protobuf/message.h"
 #include "rotortrim/v1/trim.pb.h"
 
@@ -26,5 +29,11 @@ void SetCaseSetting(google::protobuf::Message* message, const core::CaseSetting&
 // level that has one (core::CaseSetting::HasDefault) and is not given.
 void WriteCaseSettings(google::protobuf::Message* message, core::CaseLevel level,
                        const core::GivenCaseSettings& given);
+
+// The rotor's structured values (chord, twist, airfoil or stations, hub), as
+// given, for core::ValidateRotorGeometry; and the wire field (after
+// "case.rotors[i].") of a place among them: "chord_table_m.r_over_r[2]".
+core::GivenRotorGeometry GivenRotorGeometryOf(const v1::Rotor& rotor);
+std::string GeometryWireField(const v1::Rotor& rotor, const core::GeometryPath& path);
 
 }  // namespace rotortrim::convert

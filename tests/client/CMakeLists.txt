@@ -39,3 +39,7 @@ add_executable(trim_rules_test trim_rules_test.cc)
 target_link_libraries(trim_rules_test PRIVATE rotortrim_casefile rotortrim_convert GTest::gmock
   GTest::gtest_main)
 add_test(NAME trim_rules_test COMMAND trim_rules_test)
+add_executable(geometry_rules_test geometry_rules_test.cc)
+target_link_libraries(geometry_rules_test PRIVATE rotortrim_casefile rotortrim_convert GTest::gmock
+  GTest::gtest_main)
+add_test(NAME geometry_rules_test COMMAND geometry_rules_test)

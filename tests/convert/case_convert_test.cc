@@ -292,15 +292,16 @@ TEST(CaseFromProto, ArticulatedFlapAndAirfoilStations) {
       {[](v1::Rotor* r) { r->set_flap(static_cast<v1::FlapModel>(7)); },
        "case.rotors[0].flap: unknown flap model '7' (known: rigid, articulated)"},
       {[](v1::Rotor* r) { r->mutable_airfoil_stations(1)->set_r_over_r(0.0); },
-       "case.rotors[0].airfoil_stations[1].r_over_r: must be strictly increasing (got 0 after 0)"},
+       "case.rotors[0].airfoil_stations[1].r_over_r: r/R must be strictly increasing, got 0 after "
+       "0"},
       {[](v1::Rotor* r) { r->mutable_airfoil_stations(0)->set_r_over_r(-0.5); },
-       "case.rotors[0].airfoil_stations[0].r_over_r: must be in [0, 1] (got -0.5)"},
+       "case.rotors[0].airfoil_stations[0].r_over_r: r/R must be in [0, 1], got -0.5"},
       {[](v1::Rotor* r) { r->mutable_airfoil_stations(1)->clear_airfoil(); },
        "case.rotors[0].airfoil_stations[1].airfoil: missing"},
       {[](v1::Rotor* r) {
          r->mutable_airfoil_stations(1)->mutable_airfoil()->mutable_linear()->set_cd0(-1);
        },
-       "case.rotors[0].airfoil_stations[1].airfoil.linear.cd0: must be >= 0 (got -1)"},
+       "case.rotors[0].airfoil_stations[1].airfoil.linear.cd0: must be >= 0, got -1"},
       {[](v1::Rotor* r) { r->clear_airfoil_stations(); }, "case.rotors[0].airfoil: missing"},
   };
   for (const Case& k : cases) {
