@@ -943,6 +943,14 @@ void JobManager::Run(std::shared_ptr<JobState> state) {
   const std::string job_id = s.id();
   absl::StatusOr<convert::ValidatedRequest> valid = convert::ValidateRequest(request);
 
+  // trimd is stopping, not a user cancel: the job is not recorded as ended
+  // (the store still has it queued or running) and the next trimd resumes it.
+  auto leave_for_next_trimd = [&] {
+    core::MutexLock lock(&s.mu);
+    s.finished = true;
+    s.cv.notify_all();
+    s.summary_cv.notify_all();
+  };
   auto finish = [&](v1::JobStatus status, const std::string& message) {
     v1::Job ended;
     {
@@ -959,13 +967,7 @@ void JobManager::Run(std::shared_ptr<JobState> state) {
     // writes fail the job waits here (paused), and ends once they succeed.
     while (!store_->FlushFor(std::chrono::milliseconds(250))) {
       WaitForStore(s);
-      if (shutdown_) {  // not recorded as ended: the next trimd resumes it
-        core::MutexLock lock(&s.mu);
-        s.finished = true;
-        s.cv.notify_all();
-        s.summary_cv.notify_all();
-        return;
-      }
+      if (shutdown_) return leave_for_next_trimd();
     }
     core::MutexLock lock(&s.mu);
     s.job = std::move(ended);
@@ -980,6 +982,9 @@ void JobManager::Run(std::shared_ptr<JobState> state) {
     return;
   }
   if (s.cancel) {  // cancelled while it was queued
+    // Shutdown cancels every job, also one a runner has just taken: that one
+    // was not cancelled by its user.
+    if (shutdown_) return leave_for_next_trimd();
     finish(v1::JOB_STATUS_CANCELLED, "cancelled by request");
     return;
   }
@@ -1107,15 +1112,7 @@ void JobManager::Run(std::shared_ptr<JobState> state) {
   };
 
   absl::StatusOr<trim::TrimSummary> summary = trim::RunTrim(spec, evaluate, cb);
-  if (shutdown_) {
-    // trimd is stopping, not a user cancel: the job stays "running" in the
-    // store and the next trimd resumes it.
-    core::MutexLock lock(&s.mu);
-    s.finished = true;
-    s.cv.notify_all();
-    s.summary_cv.notify_all();
-    return;
-  }
+  if (shutdown_) return leave_for_next_trimd();  // it stays "running" in the store
   if (!summary.ok()) {
     finish(v1::JOB_STATUS_FAILED, std::string(summary.status().message()));
     return;
