@@ -294,6 +294,7 @@ absl::StatusOr<aero::UnsteadyOptions> UnsteadyOptionsFromProto(const v1::Layer& 
   if (u.core_radius_chords() > 0) o.core_radius_chords = u.core_radius_chords();
   o.far_wake_revolutions = u.far_wake_revolutions();
   o.rollup_at_centroids = u.rollup_at_centroids();
+  if (u.cosine_span_spacing()) o.span_spacing = aero::SpanSpacing::kCosine;
   return o;
 }
 

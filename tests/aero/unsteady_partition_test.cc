@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
 #include <cstring>
+#include <numbers>
 #include <thread>
 #include <vector>
 
@@ -181,6 +183,67 @@ TEST(UnsteadyPartition, InvalidOptionsNameTheField) {
   bad.rotors[0].radius_m = -1;
   const auto r2 = EvaluateUnsteady(bad, testing::Paper521Controls(), UnsteadyOptions{});
   EXPECT_NE(r2.status().message().find("rotors[0].radius_m"), std::string::npos);
+}
+
+// Span stations: uniform panels are x0 + k dx with midpoints x0 + (k + 1/2) dx;
+// cosine panel edges are x0 + (1 - x0) (1 - cos(pi k / N)) / 2 (symmetric about
+// the middle of the span, the end panels the smallest), collocation at the
+// panel midpoints, widths summing to the span.
+TEST(UnsteadyPartition, SpanStationsFollowTheirClosedForms) {
+  const double x0 = 1.0 / 6.0;
+  const int n = 20;
+  const SpanStations u = MakeSpanStations(x0, n, SpanSpacing::kUniform);
+  const SpanStations c = MakeSpanStations(x0, n, SpanSpacing::kCosine);
+  ASSERT_EQ(u.nodes.size(), 21u);
+  ASSERT_EQ(c.nodes.size(), 21u);
+  ASSERT_EQ(c.mid.size(), 20u);
+  ASSERT_EQ(c.width.size(), 20u);
+  const double dx = (1.0 - x0) / n;
+  double sum = 0;
+  for (int k = 0; k <= n; ++k) {
+    EXPECT_EQ(u.nodes[k], x0 + k * dx);
+    EXPECT_NEAR(c.nodes[k], x0 + (1.0 - x0) * 0.5 * (1.0 - std::cos(std::numbers::pi * k / n)),
+                1e-15);
+    // Symmetric about the middle of the span.
+    EXPECT_NEAR(c.nodes[k] - x0, 1.0 - c.nodes[n - k], 1e-15);
+  }
+  EXPECT_EQ(c.nodes.front(), x0);
+  EXPECT_EQ(c.nodes.back(), 1.0);
+  for (int k = 0; k < n; ++k) {
+    EXPECT_EQ(u.mid[k], x0 + (k + 0.5) * dx);
+    EXPECT_EQ(u.width[k], dx);
+    EXPECT_NEAR(c.mid[k], 0.5 * (c.nodes[k] + c.nodes[k + 1]), 1e-15);
+    EXPECT_NEAR(c.width[k], c.nodes[k + 1] - c.nodes[k], 1e-15);
+    // Width of a cosine panel: (1 - x0) sin(pi (k + 1/2) / N) sin(pi / (2N)).
+    EXPECT_NEAR(c.width[k],
+                (1.0 - x0) * std::sin(std::numbers::pi * (k + 0.5) / n) *
+                    std::sin(std::numbers::pi / (2.0 * n)),
+                1e-15);
+    sum += c.width[k];
+  }
+  EXPECT_NEAR(sum, 1.0 - x0, 1e-14);
+  // The tip panel is ~ pi^2 / (4 N) of a uniform one (0.123 at N = 20).
+  EXPECT_NEAR(c.width[n - 1] / dx,
+              std::sin(std::numbers::pi / (2.0 * n)) * n * std::sin(std::numbers::pi / (2.0 * n)),
+              1e-12);
+  EXPECT_LT(c.width[n - 1] / dx, 0.13);
+}
+
+// The spacing option changes the answer (it is used), the default is uniform.
+TEST(UnsteadyPartition, CosineSpacingIsAnOption) {
+  EXPECT_EQ(UnsteadyOptions{}.span_spacing, SpanSpacing::kUniform);
+  const CaseSpec c = testing::CaradonnaTungCase();
+  const std::vector<RotorControls> u = {Controls(0, Deg(8))};
+  UnsteadyOptions o = Coarse();
+  const absl::StatusOr<UnsteadyResult> uniform = EvaluateUnsteady(c, u, o);
+  o.span_spacing = SpanSpacing::kCosine;
+  const absl::StatusOr<UnsteadyResult> cosine = EvaluateUnsteady(c, u, o);
+  ASSERT_TRUE(uniform.ok()) << uniform.status();
+  ASSERT_TRUE(cosine.ok()) << cosine.status();
+  EXPECT_GT(cosine->total.cfy, 0.0);
+  EXPECT_NE(cosine->total.cfy, uniform->total.cfy);
+  // Same rotor, same controls: within 20% of each other at this coarse resolution.
+  EXPECT_NEAR(cosine->total.cfy / uniform->total.cfy, 1.0, 0.2);
 }
 
 }  // namespace

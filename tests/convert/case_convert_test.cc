@@ -575,12 +575,15 @@ TEST(UnsteadyOptionsFromProto, ZeroMeansTheDocumentedDefault) {
   EXPECT_DOUBLE_EQ(o->periodic_tolerance, 1e-4);
   EXPECT_EQ(o->core, aero::VortexCore::kVatistas);
   EXPECT_DOUBLE_EQ(o->core_radius_chords, d.core_radius_chords);
+  EXPECT_EQ(o->span_spacing, aero::SpanSpacing::kUniform);
   l.mutable_unsteady()->set_dpsi_deg(5);
   l.mutable_unsteady()->set_core("lamb_oseen");
+  l.mutable_unsteady()->set_cosine_span_spacing(true);
   o = UnsteadyOptionsFromProto(l, "layers[1]");
   ASSERT_TRUE(o.ok()) << o.status();
   EXPECT_DOUBLE_EQ(o->dpsi, 5 * kDeg);
   EXPECT_EQ(o->core, aero::VortexCore::kLambOseen);
+  EXPECT_EQ(o->span_spacing, aero::SpanSpacing::kCosine);
 }
 
 TEST(WithModelDefaults, WritesOutDefaultsSoEqualSettingsLookEqual) {

@@ -31,6 +31,24 @@ absl::Status Invalid(const char* field, const char* requirement, double got) {
 
 }  // namespace
 
+SpanStations MakeSpanStations(double x0, int panels, SpanSpacing spacing) {
+  SpanStations st;
+  const double dx = (1.0 - x0) / panels;
+  for (int k = 0; k <= panels; ++k) {
+    st.nodes.push_back(spacing == SpanSpacing::kCosine
+                           ? x0 + (1.0 - x0) * 0.5 * (1.0 - std::cos(std::numbers::pi * k / panels))
+                           : x0 + k * dx);
+  }
+  if (spacing == SpanSpacing::kCosine) st.nodes.back() = 1.0;  // cos(pi) rounding
+  for (int k = 0; k < panels; ++k) {
+    // Uniform: the former x0 + (k + 0.5) dx, bitwise.
+    const bool cosine = spacing == SpanSpacing::kCosine;
+    st.mid.push_back(cosine ? 0.5 * (st.nodes[k] + st.nodes[k + 1]) : x0 + (k + 0.5) * dx);
+    st.width.push_back(cosine ? st.nodes[k + 1] - st.nodes[k] : dx);
+  }
+  return st;
+}
+
 namespace {
 
 constexpr double kPi = std::numbers::pi;
@@ -89,12 +107,12 @@ absl::StatusOr<Rotor> Prepare(const CaseSpec& spec, int i, const RotorControls& 
   r.articulated = rs.flap == FlapModel::kArticulated;
   r.e_m = r.articulated ? rs.hinge_offset * r.radius : 0.0;
   const int ns = o.span_panels;
-  const double x0 = rs.root_cutout, dx = (1.0 - x0) / ns;
-  for (int k = 0; k <= ns; ++k) r.node_rho.push_back((x0 + k * dx) * r.radius - r.e_m);
+  const SpanStations st = MakeSpanStations(rs.root_cutout, ns, o.span_spacing);
+  for (int k = 0; k <= ns; ++k) r.node_rho.push_back(st.nodes[k] * r.radius - r.e_m);
   for (int k = 0; k < ns; ++k) {
-    const double x = x0 + (k + 0.5) * dx;
+    const double x = st.mid[k];
     r.mid_rho.push_back(x * r.radius - r.e_m);
-    r.dr.push_back(dx * r.radius);
+    r.dr.push_back(st.width[k] * r.radius);
     r.chord.push_back(rs.chord_m.At(x));
     r.twist.push_back(rs.TwistAt(x));
     r.blend.push_back(r.sections.At(x));

@@ -21,6 +21,21 @@
 
 namespace rotortrim::aero {
 
+// Where the span nodes (panel edges) of a blade sit (docs/unsteady_model.md,
+// "Blades"): kUniform, equal panels; kCosine, full-cosine spacing
+// x_k = x0 + (1 - x0) (1 - cos(pi k / N)) / 2, panels clustered at the tip
+// and at the root cutout (both carry a rolled-up vortex).
+enum class SpanSpacing { kUniform, kCosine };
+
+// Span stations of a blade of N panels from x0 = root_cutout to the tip, in
+// r/R: nodes[0..N] (panel edges) and mid[0..N-1] (collocation points, the
+// panel midpoints (nodes[k] + nodes[k + 1]) / 2) and width[0..N-1]
+// (nodes[k + 1] - nodes[k]; uniform: (1 - x0) / N).
+struct SpanStations {
+  std::vector<double> nodes, mid, width;
+};
+SpanStations MakeSpanStations(double x0, int panels, SpanSpacing spacing);
+
 // Options of the unsteady model. Defaults are the documented defaults.
 struct UnsteadyOptions {
   // Azimuth step of the reference rotor, radians, in (0, pi/4]; the time step
@@ -30,6 +45,8 @@ struct UnsteadyOptions {
   double dpsi = core::kDpsi.default_value * std::numbers::pi / 180.0;
   // Bound-vortex panels per blade over root_cutout..tip, >= 1.
   int span_panels = static_cast<int>(core::kSpanPanels.default_value);
+  // Spacing of their edges (MakeSpanStations); kUniform is the default.
+  SpanSpacing span_spacing = SpanSpacing::kUniform;
   // Wake kept for this many reference-rotor revolutions, >= 1.
   int wake_revolutions = static_cast<int>(core::kWakeRevolutions.default_value);
   // March at most this many revolutions, >= 1.

@@ -314,6 +314,19 @@ inline constexpr LayerSetting kSpanPanels{.key = "span_panels",
                                           .hi = 500,
                                           .default_value = 20,
                                           .doc = "bound-vortex panels per blade"};
+// A bool, not a choice: a choice's default is written into every request
+// (WriteModelDefaults) and so would change the content key of every stored
+// unsteady evaluation; false is proto3's unwritten default.
+inline constexpr LayerSetting kCosineSpanSpacing{
+    .key = "cosine_span_spacing",
+    .field = "unsteady.cosine_span_spacing",
+    .kind = SettingKind::kBool,
+    .role = SettingRole::kModel,
+    .models = Only(Model::kUnsteady),
+    .doc =
+        "the panel edges at full-cosine stations x0 + (1 - x0) (1 - cos(pi k / N)) / 2, "
+        "clustered at the tip and the root, collocation at the panel midpoints, instead of "
+        "equal panels (`docs/unsteady_model.md`, \"Blades\")"};
 inline constexpr LayerSetting kWakeRevolutions{.key = "wake_revolutions",
                                                .field = "unsteady.wake_revolutions",
                                                .kind = SettingKind::kInteger,
@@ -473,6 +486,7 @@ inline constexpr const LayerSetting* kLayerSettings[] = {&kModelSetting,
                                                          &kLayerTolerance,
                                                          &kDpsi,
                                                          &kSpanPanels,
+                                                         &kCosineSpanSpacing,
                                                          &kWakeRevolutions,
                                                          &kFarWakeRevolutions,
                                                          &kRollupAtCentroids,
