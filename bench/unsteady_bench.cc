@@ -10,9 +10,12 @@
 // +-0.1 deg on every control and prints the forward differences (the trim's
 // Jacobian columns); `unsteady_bench study 521|ct [key=value ...]` prints the
 // loads at the given options and with each resolution doubled (wake length,
-// span panels, time step: the resolution study of docs/validation.md). Keys: ranks, theta0,
-// theta1c, theta1s, shaft (deg), dpsi (deg), panels, wake, far (revolutions), betz (0|1), maxrev,
-// minrev, tol, core (vatistas|lamb_oseen), near (deg), rc, delta, relax, ctol, maxit.
+// span panels, time step: the resolution study of docs/validation.md), the last revolution's
+// and the mean of the last `avg` revolutions (default 4) with its standard error. Keys: ranks,
+// theta0, theta1c, theta1s, shaft (deg), dpsi (deg), panels, spacing (uniform|cosine), wake,
+// far (revolutions), betz (0|1), maxrev, minrev, tol, core (vatistas|lamb_oseen), near (deg),
+// rc, rcr, free, delta, relax, ctol, maxit, avg (study).
+#include <algorithm>
 #include <barrier>
 #include <chrono>
 #include <cmath>
@@ -96,6 +99,7 @@ int Diagnose(int argc, char** argv) {
   if (ct) u[0].theta0 = 8.0 * d;
   UnsteadyOptions o;
   int ranks = 1;
+  int average = 4;  // study: revolutions averaged (the last ones)
   for (int i = 3; i < argc; ++i) {
     const std::string a = argv[i];
     const std::size_t eq = a.find('=');
@@ -107,6 +111,8 @@ int Diagnose(int argc, char** argv) {
     const double v = std::atof(vs.c_str());
     if (k == "ranks")
       ranks = static_cast<int>(v);
+    else if (k == "avg")
+      average = std::max(1, static_cast<int>(v));
     else if (k == "theta0")
       u[0].theta0 = v * d;
     else if (k == "theta1c")
@@ -139,6 +145,8 @@ int Diagnose(int argc, char** argv) {
       o.free_wake_revolutions = v;
     else if (k == "far")
       o.far_wake_revolutions = v;
+    else if (k == "spacing")
+      o.span_spacing = vs == "cosine" ? SpanSpacing::kCosine : SpanSpacing::kUniform;
     else if (k == "betz")
       o.rollup_at_centroids = v != 0;
     else if (k == "delta")
@@ -172,17 +180,33 @@ int Diagnose(int argc, char** argv) {
                 o.wake_revolutions, o.far_wake_revolutions,
                 o.rollup_at_centroids ? "centroid (Betz)" : "root/tip node", o.span_panels,
                 o.dpsi / d);
-    std::printf("| resolution | C_FY | change | revolutions | last change | wall s |\n");
-    std::printf("|---|---|---|---|---|---|\n");
-    double first = 0;
+    std::printf("span spacing %s\n", o.span_spacing == SpanSpacing::kCosine ? "cosine" : "uniform");
+    std::printf(
+        "| resolution | C_FY | change | mean of last %d rev (s.e.) | change | revolutions | last "
+        "change | wall s |\n",
+        average);
+    std::printf("|---|---|---|---|---|---|---|---|\n");
+    double first = 0, first_mean = 0;
     for (const Row& row : rows) {
       const auto t0 = Clock::now();
       const Run r = Evaluate(ranks, row.o, c, u);
       const double wall = Seconds(t0, Clock::now());
       const double cfy = r.result.total.cfy;
-      if (first == 0) first = cfy;
-      std::printf("| %s | %.5f | %+.2f%% | %d | %.1e | %.1f |\n", row.what, cfy,
-                  100.0 * (cfy / first - 1.0), r.result.revolutions, r.result.last_change, wall);
+      const auto& revs = r.result.revolution_totals;
+      const int nm = std::min<int>(average, static_cast<int>(revs.size()));
+      double mean = 0, var = 0;
+      for (int j = 0; j < nm; ++j) mean += revs[revs.size() - 1 - j].cfy / nm;
+      for (int j = 0; j < nm; ++j) var += std::pow(revs[revs.size() - 1 - j].cfy - mean, 2);
+      // Standard error of the mean (revolutions taken as independent), relative.
+      const double se = nm > 1 ? std::sqrt(var / (nm - 1) / nm) / mean : 0.0;
+      if (first == 0) {
+        first = cfy;
+        first_mean = mean;
+      }
+      std::printf("| %s | %.5f | %+.2f%% | %.5f (%.2f%%) | %+.2f%% | %d | %.1e | %.1f |\n",
+                  row.what, cfy, 100.0 * (cfy / first - 1.0), mean, 100.0 * se,
+                  100.0 * (mean / first_mean - 1.0), r.result.revolutions, r.result.last_change,
+                  wall);
     }
     return 0;
   }
