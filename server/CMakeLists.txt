@@ -17,7 +17,8 @@ install(TARGETS trimd)
 # Everything that includes protobuf's headers is instrumented too: they lay
 # out some classes differently under ThreadSanitizer.
 set(tsan_libraries rotortrim_rpc rotortrim_store rotortrim_log rotortrim_metrics
-  rotortrim_metrics_http rotortrim_proto rotortrim_convert rotortrim_access_token rotortrim_tls)
+  rotortrim_metrics_http rotortrim_proto rotortrim_wire rotortrim_convert rotortrim_access_token
+  rotortrim_tls)
 get_target_property(tsan_sources trimd SOURCES)
 get_target_property(tsan_links trimd LINK_LIBRARIES)
 foreach(lib ${tsan_libraries})
