@@ -19,6 +19,7 @@
 #include "core/rotor_geometry.h"
 #include "proto/convert/case_convert.h"
 #include "rotortrim/v1/trim.pb.h"
+#include "tests/client/rule_table.h"
 
 namespace rotortrim {
 namespace {
@@ -47,13 +48,7 @@ const std::vector<std::string> kLines = {
 };
 
 std::string CaseText(const std::map<int, std::string>& edits) {
-  std::string out;
-  for (int i = 0; i < static_cast<int>(kLines.size()); ++i) {
-    const auto e = edits.find(i + 1);
-    const std::string& text = e == edits.end() ? kLines[i] : e->second;
-    absl::StrAppend(&out, text.empty() ? "# (left out)" : text, "\n");
-  }
-  return out;
+  return rule_table::CaseText(kLines, edits);
 }
 
 v1::Rotor* Rotor(v1::TrimRequest* r) { return r->mutable_case_()->mutable_rotors(0); }
@@ -215,13 +210,6 @@ const std::vector<Row>& Rows() {
   return rows;
 }
 
-// The rule after the "LINE: PATH: " or "FIELD: " prefix.
-std::string Rule(const std::string& error, int prefixes) {
-  std::string rest = error;
-  for (int i = 0; i < prefixes; ++i) rest = rest.substr(rest.find(": ") + 2);
-  return rest;
-}
-
 TEST(GeometryRules, EveryRuleNamesFileLineKeyAndTheSameRuleOnTheWire) {
   absl::StatusOr<v1::TrimRequest> valid = client::ParseCaseText(CaseText({}), kFile);
   ASSERT_TRUE(valid.ok()) << valid.status();
@@ -235,7 +223,8 @@ TEST(GeometryRules, EveryRuleNamesFileLineKeyAndTheSameRuleOnTheWire) {
       EXPECT_EQ(parsed.status().message(), absl::StrCat(kFile, ":", row.parse_error))
           << "rule " << rule;
       if (!row.typed) {
-        EXPECT_EQ(Rule(row.parse_error, 2), Rule(row.wire_error, 1)) << "rule " << rule;
+        EXPECT_EQ(rule_table::RuleOf(row.parse_error, 2), rule_table::RuleOf(row.wire_error, 1))
+            << "rule " << rule;
       }
     }
     v1::TrimRequest request = *valid;

@@ -19,6 +19,7 @@
 #include "core/trim_problem.h"
 #include "proto/convert/case_convert.h"
 #include "rotortrim/v1/trim.pb.h"
+#include "tests/client/rule_table.h"
 
 namespace rotortrim {
 namespace {
@@ -48,15 +49,8 @@ const std::vector<std::string> kLines = {
     "  - {model: actuator, jacobian: broyden}",    // 16
 };
 
-// The case with lines replaced (line -> text; "" leaves a comment).
 std::string CaseText(const std::map<int, std::string>& edits) {
-  std::string out;
-  for (int i = 0; i < static_cast<int>(kLines.size()); ++i) {
-    const auto e = edits.find(i + 1);
-    const std::string& text = e == edits.end() ? kLines[i] : e->second;
-    absl::StrAppend(&out, text.empty() ? "# (left out)" : text, "\n");
-  }
-  return out;
+  return rule_table::CaseText(kLines, edits);
 }
 
 v1::TrimRequest ValidRequest() {
@@ -329,20 +323,6 @@ const std::vector<Row>& Rows() {
   return rows;
 }
 
-// The message after `prefixes` of "LINE: " and "PATH: ", without a reference to another entry's
-// place
-// (" (line N)", " (controls[N])").
-std::string Rule(const std::string& error, int prefixes) {
-  std::string rest = error;
-  for (int i = 0; i < prefixes; ++i) rest = rest.substr(rest.find(": ") + 2);
-  for (const char* open : {" (line ", " (controls["}) {
-    if (const size_t at = rest.rfind(open); at != std::string::npos && rest.back() == ')') {
-      rest.erase(at);
-    }
-  }
-  return rest;
-}
-
 TEST(TrimRules, EveryRuleNamesFileLineKeyAndTheSameRuleOnTheWire) {
   std::set<TrimRule> on_wire, in_case_files;
   for (const Row& row : Rows()) {
@@ -361,7 +341,8 @@ TEST(TrimRules, EveryRuleNamesFileLineKeyAndTheSameRuleOnTheWire) {
     EXPECT_EQ(v.status().message(), row.wire_error) << "rule " << rule;
     on_wire.insert(row.rule);
     if (row.no_case_file.empty() && !row.typed) {
-      EXPECT_EQ(Rule(row.parse_error, 2), Rule(row.wire_error, 1)) << "rule " << rule;
+      EXPECT_EQ(rule_table::RuleOf(row.parse_error, 2), rule_table::RuleOf(row.wire_error, 1))
+          << "rule " << rule;
     }
   }
   for (int r = 0; r < static_cast<int>(TrimRule::kCount_); ++r) {
