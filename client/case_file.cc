@@ -9,7 +9,6 @@
 #include <cstring>
 #include <filesystem>
 #include <initializer_list>
-#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -24,6 +23,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "client/yaml_tree.h"
+#include "core/case.h"
 #include "core/case_settings.h"
 #include "core/layer_settings.h"
 #include "core/model_catalogue.h"
@@ -32,7 +32,6 @@
 #include "core/trim_problem.h"
 #include "proto/convert/case_fields.h"
 #include "proto/convert/layer_fields.h"
-#include "proto/convert/wire.h"
 
 namespace rotortrim::client {
 namespace {
@@ -201,9 +200,10 @@ class Parser {
   // A list of [r/R, value] (its values' rules: core::ValidateRotorGeometry).
   void ParseTable(const yaml::Node& n, const std::string& path, v1::RadialTable* table);
   // Fails with a rule of the rotor's structured values, at the value.
-  [[noreturn]] void FailGeometry(const core::GeometryError& e, const MapView& rotor);
+  [[noreturn]] void FailGeometry(const core::GeometryPath& p, const std::string& message,
+                                 const MapView& rotor);
 
-  void ParseFlight(const MapView& top, v1::Flight* flight);
+  void ParseFlight(const MapView& top);
   void ParseRotor(const yaml::Node& n, const std::string& path, v1::Rotor* rotor);
   void ParseAirfoil(const yaml::Node& n, const std::string& path, v1::Airfoil* airfoil);
   void ParseAirfoilStations(const yaml::Node& n, const std::string& path, v1::Rotor* rotor);
@@ -244,6 +244,9 @@ class Parser {
     std::string path;
     bool tolerance_given = false;
     ToleranceWhere tolerance;
+    std::vector<Entry> settings;  // where each of the layer's given settings was read
+    std::optional<Entry> solver;
+    std::vector<yaml::Node> solver_setting_keys;
   };
   struct TrimWhere {
     yaml::Node controls, targets;  // their keys
@@ -254,24 +257,42 @@ class Parser {
   };
   // init / value / frozen of a control entry into `c`, and where the value is.
   void ControlValue(const MapView& cm, core::GivenControl* c, ControlWhere* where);
-  void ParseReference(const MapView& top, TrimRequest* request);
+  // Where the flight's or a rotor's settings were read.
+  struct SettingsWhere {
+    std::optional<MapView> map;
+    CaseValues values;
+  };
+  struct ReferenceWhere {
+    std::optional<Entry> rotor, point;
+  };
+  void ParseReference(const MapView& top);
   void ParseControls(const MapView& top);
   void ParseTargets(const MapView& top);
   // A {force, moment} map (either may be left out) into `tol`.
   void ParseToleranceMap(const Entry& e, const std::string& path, core::GivenTolerance* tol,
                          ToleranceWhere* where);
-  // Every rule of the trim problem (core::ResolveTrimProblem), then its
-  // controls, targets and tolerances into `request`.
-  void ResolveTrim(TrimRequest* request);
+  // Every rule of the case (core::ValidateCase), reported at FILE:LINE and
+  // the case-file key; then the checked values into `request`.
+  void ValidateAndWrite(TrimRequest* request);
+  [[noreturn]] void FailCase(const core::CaseError& e);
+  // The resolved trim problem's controls, targets and tolerances into `request`.
+  void WriteTrim(const core::ResolvedTrimProblem& resolved, TrimRequest* request);
   [[noreturn]] void FailTrim(const core::TrimError& e);
-  void ParseLayer(const yaml::Node& n, const std::string& path, int index, v1::Layer* layer);
-  void ParseExternal(const MapView& m, v1::ExternalSettings* external);
+  void ParseLayer(const yaml::Node& n, const std::string& path, v1::Layer* layer);
+  void ParseExternal(const MapView& m, v1::ExternalSettings* external, core::GivenExternal* given,
+                     LayerWhere* where);
   // Replaces the value at o.key in the document (see CaseOverride).
   void ApplyOverride(yaml::Node root, const CaseOverride& o);
 
   std::string file_;
   fs::path base_dir_;
+  core::GivenCase given_;  // every part as given but the trim problem's
   core::GivenTrimProblem trim_;
+  SettingsWhere flight_where_;
+  std::vector<SettingsWhere> rotor_where_;
+  yaml::Node rotors_node_;  // the value of `rotors`, and of `layers`
+  yaml::Node layers_node_;
+  ReferenceWhere reference_where_;
   TrimWhere trim_where_;
   std::vector<Entry> null_values_;  // map entries with an empty value
   // Key paths whose value was replaced, and where the replacement came from.
@@ -494,15 +515,11 @@ void Parser::FailCaseSetting(const core::CaseSettingError& e, const CaseValues& 
   Fail(m.node(), m.PathOf(key), e.message);
 }
 
-void Parser::ParseFlight(const MapView& top, v1::Flight* flight) {
+void Parser::ParseFlight(const MapView& top) {
   const Entry e = top.Require("flight");
   const MapView m = Map(e.value, "flight", CaseKeys(core::CaseLevel::kFlight));
-  const CaseValues values = ReadCaseSettings(m, core::CaseLevel::kFlight);
-  if (const std::optional<core::CaseSettingError> error =
-          core::ValidateFlightSettings(values.given)) {
-    FailCaseSetting(*error, values, m);
-  }
-  convert::WriteCaseSettings(flight, core::CaseLevel::kFlight, values.given);
+  flight_where_ = SettingsWhere{m, ReadCaseSettings(m, core::CaseLevel::kFlight)};
+  given_.flight = flight_where_.values.given;
 }
 
 void Parser::ParseAirfoil(const yaml::Node& n, const std::string& path, v1::Airfoil* airfoil) {
@@ -547,13 +564,8 @@ void Parser::ParseAirfoil(const yaml::Node& n, const std::string& path, v1::Airf
 void Parser::ParseRotor(const yaml::Node& n, const std::string& path, v1::Rotor* rotor) {
   const MapView m = Map(n, path, CaseKeys(core::CaseLevel::kRotor));
   rotor->set_name(String(m.Require("name").value, m.PathOf("name")));
-  // The scalar settings, by the catalogue's rules (core::ValidateRotorSettings).
-  const CaseValues values = ReadCaseSettings(m, core::CaseLevel::kRotor);
-  if (const std::optional<core::CaseSettingError> error =
-          core::ValidateRotorSettings(values.given)) {
-    FailCaseSetting(*error, values, m);
-  }
-  convert::WriteCaseSettings(rotor, core::CaseLevel::kRotor, values.given);
+  // The scalar settings (written out once checked: ValidateAndWrite).
+  rotor_where_.push_back(SettingsWhere{m, ReadCaseSettings(m, core::CaseLevel::kRotor)});
   {
     const Entry e = m.Require("chord");
     if (e.value.IsSequence()) {
@@ -582,22 +594,21 @@ void Parser::ParseRotor(const yaml::Node& n, const std::string& path, v1::Rotor*
   std::vector<double> hub = {0.0, 0.0, 0.0};
   if (const std::optional<Entry> e = m.Get("hub")) hub = Numbers(e->value, m.PathOf("hub"), 3);
   for (double v : hub) rotor->add_hub_m(v);
-  if (const std::optional<core::GeometryError> e =
-          core::ValidateRotorGeometry(convert::GivenRotorGeometryOf(*rotor))) {
-    FailGeometry(*e, m);
-  }
+  given_.rotors.push_back(
+      core::GivenRotor{rotor_where_.back().values.given, convert::GivenRotorGeometryOf(*rotor)});
 }
 
-void Parser::FailGeometry(const core::GeometryError& e, const MapView& rotor) {
+void Parser::FailGeometry(const core::GeometryPath& p, const std::string& message,
+                          const MapView& rotor) {
   using M = core::GeometryPath::Member;
   using F = core::GeometryPath::Field;
-  const core::GeometryPath& p = e.path;
+  const std::string& e_message = message;
   const char* key = p.member == M::kChord   ? "chord"
                     : p.member == M::kTwist ? "twist"
                     : p.member == M::kHub   ? "hub"
                                             : "airfoil";
   const std::optional<Entry> entry = rotor.Get(key);
-  if (!entry) Fail(rotor.node(), rotor.PathOf(key), e.message);
+  if (!entry) Fail(rotor.node(), rotor.PathOf(key), e_message);
   yaml::Node node = entry->value;
   std::string path = rotor.PathOf(key);
   if (p.row >= 0 && node.IsSequence() && static_cast<size_t>(p.row) < node.size()) {
@@ -615,7 +626,7 @@ void Parser::FailGeometry(const core::GeometryError& e, const MapView& rotor) {
     if (node[sub].IsDefined()) node = node[sub];
     path = Join(path, sub);
   }
-  Fail(node, path, e.message);
+  Fail(node, path, e_message);
 }
 
 void Parser::ParseAirfoilStations(const yaml::Node& n, const std::string& path, v1::Rotor* rotor) {
@@ -639,24 +650,17 @@ void Parser::ParseAirfoilStations(const yaml::Node& n, const std::string& path, 
   }
 }
 
-void Parser::ParseReference(const MapView& top, TrimRequest* request) {
-  v1::Case* c = request->mutable_case_();
-  v1::Reference* ref = c->mutable_reference();
-  ref->set_rotor(c->rotors(0).name());
-  ref->set_has_point(false);
+void Parser::ParseReference(const MapView& top) {
   const std::optional<Entry> e = top.Get("reference");
   if (!e) return;
   const MapView m = Map(e->value, "reference", {"rotor", "point"});
   if (const std::optional<Entry> r = m.Get("rotor")) {
-    const std::string name = String(r->value, "reference.rotor");
-    bool found = false;
-    for (const v1::Rotor& rotor : c->rotors()) found = found || rotor.name() == name;
-    if (!found) Fail(r->value, "reference.rotor", absl::StrCat("unknown rotor '", name, "'"));
-    ref->set_rotor(name);
+    given_.reference.rotor = String(r->value, "reference.rotor");
+    reference_where_.rotor = r;
   }
   if (const std::optional<Entry> p = m.Get("point")) {
-    ref->set_has_point(true);
-    for (double v : Numbers(p->value, "reference.point", 3)) ref->add_point_m(v);
+    given_.reference.point_m = Numbers(p->value, "reference.point", 3);
+    reference_where_.point = p;
   }
 }
 
@@ -801,17 +805,97 @@ void Parser::FailTrim(const core::TrimError& error) {
   Fail(trim_where_.controls, "", e.message);
 }
 
-void Parser::ResolveTrim(TrimRequest* request) {
-  for (const v1::Rotor& r : request->case_().rotors()) trim_.rotors.push_back(r.name());
-  core::ResolvedTrimProblem resolved;
-  if (std::optional<core::TrimError> e = core::ResolveTrimProblem(trim_, &resolved)) FailTrim(*e);
+void Parser::FailCase(const core::CaseError& e) {
+  const core::CasePath& p = e.path;
+  switch (p.part) {
+    case core::CasePart::kFlight:
+      FailCaseSetting(core::CaseSettingError{p.setting, e.message}, flight_where_.values,
+                      *flight_where_.map);
+    case core::CasePart::kRotors: {
+      if (p.index < 0) Fail(rotors_node_, "rotors", e.message);
+      const SettingsWhere& w = rotor_where_[p.index];
+      if (p.geometry) FailGeometry(*p.geometry, e.message, *w.map);
+      std::string message = e.message;
+      if (e.other >= 0) {
+        const MapView& first = *rotor_where_[e.other].map;
+        absl::StrAppend(&message, " (first on line ", Line(first.Require("name").value), ")");
+      }
+      FailCaseSetting(core::CaseSettingError{p.setting, message}, w.values, *w.map);
+    }
+    case core::CasePart::kReference: {
+      const bool rotor = p.member == core::CaseMember::kReferenceRotor;
+      const std::optional<Entry>& entry = rotor ? reference_where_.rotor : reference_where_.point;
+      const std::string path = rotor ? "reference.rotor" : "reference.point";
+      yaml::Node node = entry->value;
+      if (p.item >= 0 && node.IsSequence() && static_cast<size_t>(p.item) < node.size()) {
+        Fail(node[p.item], Index(path, p.item), e.message);
+      }
+      Fail(node, path, e.message);
+    }
+    case core::CasePart::kLayers: {
+      if (p.index < 0) Fail(layers_node_, "layers", e.message);
+      const LayerWhere& w = trim_where_.layer[p.index];
+      if (p.layer_setting != nullptr) {
+        const std::string path = Join(w.path, std::string(p.layer_setting->key));
+        const core::GivenSettings& given = given_.layers[p.index].settings;
+        for (size_t i = 0; i < given.size(); ++i) {
+          if (given[i].setting == p.layer_setting) Fail(w.settings[i].value, path, e.message);
+        }
+        Fail(w.node, w.path, e.message);  // a rule reported at a setting the layer leaves out
+      }
+      if (p.member == core::CaseMember::kSolver) {
+        Fail(w.solver ? w.solver->value : w.node, Join(w.path, "solver"), e.message);
+      }
+      if (p.member == core::CaseMember::kSolverSettings && p.item >= 0 &&
+          static_cast<size_t>(p.item) < w.solver_setting_keys.size()) {
+        Fail(w.solver_setting_keys[p.item], Join(w.path, "settings"), e.message);
+      }
+      Fail(w.node, w.path, e.message);
+    }
+    case core::CasePart::kTrim:
+      FailTrim(core::TrimError{core::TrimRule::kCount_, *p.trim, e.message, e.other});
+  }
+  Fail(rotors_node_, "", e.message);
+}
+
+void Parser::ValidateAndWrite(TrimRequest* request) {
+  given_.trim = trim_;
+  core::ValidatedCase valid;
+  if (std::optional<core::CaseError> e = core::ValidateCase(given_, &valid)) FailCase(*e);
+  v1::Case* c = request->mutable_case_();
+  convert::WriteCaseSettings(c->mutable_flight(), core::CaseLevel::kFlight, given_.flight);
+  for (int i = 0; i < c->rotors_size(); ++i) {
+    convert::WriteCaseSettings(c->mutable_rotors(i), core::CaseLevel::kRotor,
+                               given_.rotors[i].settings);
+  }
+  v1::Reference* ref = c->mutable_reference();
+  ref->set_rotor(c->rotors(valid.reference_rotor).name());
+  ref->set_has_point(given_.reference.point_m.has_value());
+  if (given_.reference.point_m) {
+    for (double v : *given_.reference.point_m) ref->add_point_m(v);
+  }
+  for (int i = 0; i < request->layers_size(); ++i) {
+    v1::Layer* layer = request->mutable_layers(i);
+    for (const core::GivenSetting& g : given_.layers[i].settings) {
+      if (g.setting->kind != core::SettingKind::kSpecial) {
+        convert::SetLayerSetting(layer, *g.setting, g.value);
+      }
+    }
+    convert::WriteModelDefaults(layer);  // the request holds every model setting
+  }
+  WriteTrim(valid.trim, request);
+}
+
+void Parser::WriteTrim(const core::ResolvedTrimProblem& resolved, TrimRequest* request) {
+  std::vector<std::string> rotors;
+  for (const v1::Rotor& r : request->case_().rotors()) rotors.push_back(r.name());
   for (const core::ResolvedControl& c : resolved.controls) {
     v1::ControlSpec* spec = request->add_controls();
     spec->set_name(c.name);
     spec->set_init_deg(c.init_deg);
     spec->set_frozen(c.frozen);
     if (c.linked) {
-      for (int slot : c.slots) spec->add_drives(core::SlotName(trim_.rotors, slot));
+      for (int slot : c.slots) spec->add_drives(core::SlotName(rotors, slot));
     }
   }
   for (const core::GivenTarget& t : trim_.targets) {
@@ -831,14 +915,13 @@ void Parser::ResolveTrim(TrimRequest* request) {
   }
 }
 
-void Parser::ParseExternal(const MapView& m, v1::ExternalSettings* external) {
-  const Entry solver = m.Require("solver");
-  const std::string name = String(solver.value, m.PathOf("solver"));
-  if (!convert::IsExternalSolverName(name)) {
-    Fail(solver.value, m.PathOf("solver"),
-         absl::StrCat("'", name, "' is not a solver name (1-64 letters, digits, '_', '-', '.')"));
+void Parser::ParseExternal(const MapView& m, v1::ExternalSettings* external,
+                           core::GivenExternal* given, LayerWhere* where) {
+  if (const std::optional<Entry> solver = m.Get("solver")) {
+    given->solver = String(solver->value, m.PathOf("solver"));
+    external->set_solver(given->solver);
+    where->solver = solver;
   }
-  external->set_solver(name);
   if (const std::optional<Entry> e = m.Get("settings")) {
     const MapView sm = AnyMap(e->value, m.PathOf("settings"));
     for (const auto& [key, entry] : sm.entries()) {
@@ -847,11 +930,13 @@ void Parser::ParseExternal(const MapView& m, v1::ExternalSettings* external) {
              absl::StrCat("expected a text, number or true/false, got ", Describe(entry.value)));
       }
       (*external->mutable_settings())[key] = entry.value.Scalar();
+      given->setting_keys.push_back(key);
+      where->solver_setting_keys.push_back(entry.key);
     }
   }
 }
 
-void Parser::ParseLayer(const yaml::Node& n, const std::string& path, int index, v1::Layer* layer) {
+void Parser::ParseLayer(const yaml::Node& n, const std::string& path, v1::Layer* layer) {
   std::vector<std::string> keys;
   for (const core::LayerSetting* s : core::kLayerSettings) {
     if (s->InCaseFiles()) keys.emplace_back(s->key);
@@ -859,48 +944,36 @@ void Parser::ParseLayer(const yaml::Node& n, const std::string& path, int index,
   const MapView m = Map(n, path, keys);
   const Entry model_entry = m.Require("model");
   const std::string model_name = String(model_entry.value, m.PathOf("model"));
+  // The model says which settings the layer has: its name is typing.
   const std::optional<core::Model> model = core::ModelFromName(model_name);
   if (!model) Fail(model_entry.value, m.PathOf("model"), core::UnknownModelMessage(model_name));
   layer->set_model(model_name);
-  // Each setting typed as its kind declares; the catalogue's rules are then
-  // checked over all of them at once (core::ValidateLayerSettings).
-  core::GivenSettings given;
-  std::vector<Entry> where;  // given[i] was read from where[i]
+  // Each setting typed as its kind declares (their rules: ValidateAndWrite).
+  core::GivenLayer given;
+  given.model = *model;
+  LayerWhere where;
+  where.node = n;
+  where.path = path;
   for (const auto& [key, entry] : m.entries()) {
     const core::LayerSetting* s = core::FindLayerSetting(key);
     if (s == &core::kModelSetting) continue;
-    const std::string at = m.PathOf(key);
-    if (!s->Takes(*model)) Fail(entry.key, at, core::NotForModelMessage(*s, *model));
-    given.push_back({s, Typed(s->kind, entry.value, at)});
-    where.push_back(entry);
+    given.settings.push_back({s, Typed(s->kind, entry.value, m.PathOf(key))});
+    where.settings.push_back(entry);
   }
-  if (const std::optional<core::SettingError> e =
-          core::ValidateLayerSettings(*model, index, given)) {
-    for (size_t i = 0; i < given.size(); ++i) {
-      if (given[i].setting == e->setting) {
-        Fail(where[i].value, m.PathOf(std::string(e->setting->key)), e->message);
-      }
-    }
-    Fail(n, path, e->message);  // a rule reported at a setting the layer leaves out
+  if (*model == core::Model::kExternal) {
+    ParseExternal(m, layer->mutable_external(), &given.external, &where);
   }
-  for (const core::GivenSetting& g : given) {
-    if (g.setting->kind != core::SettingKind::kSpecial) {
-      convert::SetLayerSetting(layer, *g.setting, g.value);
-    }
-  }
-  convert::WriteModelDefaults(layer);  // the request holds every model setting
-  if (*model == core::Model::kExternal) ParseExternal(m, layer->mutable_external());
   core::GivenLayerTrim trim;
-  trim.jacobian = layer->jacobian();
-  LayerWhere layer_where;
-  layer_where.node = n;
-  layer_where.path = path;
-  if (const std::optional<Entry> e = m.Get("tolerance")) {
-    layer_where.tolerance_given = true;
-    ParseToleranceMap(*e, m.PathOf("tolerance"), &trim.tolerance, &layer_where.tolerance);
+  for (const core::GivenSetting& g : given.settings) {
+    if (g.setting == &core::kJacobian) trim.jacobian = g.value.text;
   }
+  if (const std::optional<Entry> e = m.Get("tolerance")) {
+    where.tolerance_given = true;
+    ParseToleranceMap(*e, m.PathOf("tolerance"), &trim.tolerance, &where.tolerance);
+  }
+  given_.layers.push_back(std::move(given));
   trim_.layers.push_back(std::move(trim));
-  trim_where_.layer.push_back(std::move(layer_where));
+  trim_where_.layer.push_back(std::move(where));
 }
 
 void Parser::ApplyOverride(yaml::Node root, const CaseOverride& o) {
@@ -1007,28 +1080,19 @@ TrimRequest Parser::Parse(const std::string& text, const std::vector<CaseOverrid
   } else {
     c->set_name(fs::path(file_).stem().string());
   }
-  ParseFlight(top, c->mutable_flight());
+  ParseFlight(top);
 
   {
     const Entry e = top.Require("rotors");
     if (!e.value.IsSequence()) {
       Fail(e.value, "rotors", absl::StrCat("expected a list of rotors, got ", Describe(e.value)));
     }
-    if (e.value.size() == 0) Fail(e.value, "rotors", "at least one rotor needed");
-    std::map<std::string, int> lines;
+    rotors_node_ = e.value;
     for (size_t i = 0; i < e.value.size(); ++i) {
-      const yaml::Node rn = e.value[i];
-      v1::Rotor* rotor = c->add_rotors();
-      ParseRotor(rn, Index("rotors", i), rotor);
-      const int line = Line(rn["name"]);
-      if (auto [it, inserted] = lines.emplace(rotor->name(), line); !inserted) {
-        Fail(rn["name"], Index("rotors", i) + ".name",
-             absl::StrCat("duplicate rotor name '", rotor->name(), "' (first on line ", it->second,
-                          ")"));
-      }
+      ParseRotor(e.value[i], Index("rotors", i), c->add_rotors());
     }
   }
-  ParseReference(top, &request);
+  ParseReference(top);
   ParseControls(top);
   ParseTargets(top);
   if (const std::optional<Entry> e = top.Get("tolerance")) {
@@ -1039,12 +1103,12 @@ TrimRequest Parser::Parse(const std::string& text, const std::vector<CaseOverrid
     if (!e.value.IsSequence()) {
       Fail(e.value, "layers", absl::StrCat("expected a list of layers, got ", Describe(e.value)));
     }
-    if (e.value.size() == 0) Fail(e.value, "layers", "at least one layer needed");
+    layers_node_ = e.value;
     for (size_t i = 0; i < e.value.size(); ++i) {
-      ParseLayer(e.value[i], Index("layers", i), static_cast<int>(i), request.add_layers());
+      ParseLayer(e.value[i], Index("layers", i), request.add_layers());
     }
   }
-  ResolveTrim(&request);
+  ValidateAndWrite(&request);
   return request;
 }
 

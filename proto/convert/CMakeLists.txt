@@ -1,9 +1,10 @@
 # The wire contract's helpers that need no domain type (status names, loads,
-# layer and case settings on the wire, size limits): the store, the
+# layer and case settings on the wire, a whole case as given): the store, the
 # case-file parser and trimctl use them without seeing the models or the
 # trim engine.
-add_library(rotortrim_wire STATIC wire.cc layer_fields.cc case_fields.cc)
-rotortrim_include_root(rotortrim_wire proto/convert HEADERS wire.h layer_fields.h case_fields.h)
+add_library(rotortrim_wire STATIC wire.cc layer_fields.cc case_fields.cc case_given.cc)
+rotortrim_include_root(rotortrim_wire proto/convert HEADERS wire.h layer_fields.h case_fields.h
+  case_given.h)
 target_link_libraries(rotortrim_wire PUBLIC rotortrim_core rotortrim_proto absl::status
   absl::statusor absl::strings)
 

@@ -2,9 +2,10 @@
 // domain types of the aerodynamic models and the trim engine, with the
 // validation that every entry point (trimd, trim-worker) applies. Degrees on
 // the wire become radians here. Errors are InvalidArgument naming the field.
-// What needs no domain type (status names, loads, layer defaults, size
-// limits) is in proto/convert/wire.h, which the store and the case-file
-// parser use without seeing the models or the engine.
+// What needs no domain type (status names, loads, layer defaults, the whole
+// case as given: proto/convert/case_given.h) is in the wire library, which
+// the store and the case-file parser use without seeing the models or the
+// engine; the rules themselves are core's (core/case.h).
 #pragma once
 
 #include <array>

@@ -5,6 +5,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "core/model_catalogue.h"
+#include "core/names.h"
 #include "proto/convert/layer_fields.h"
 
 namespace rotortrim::convert {
@@ -40,15 +41,7 @@ v1::TrimRequest WithModelDefaults(const v1::TrimRequest& request) {
   return out;
 }
 
-bool IsExternalSolverName(const std::string& name) {
-  if (name.empty() || name.size() > 64) return false;
-  for (char c : name) {
-    if (!absl::ascii_isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-' && c != '.') {
-      return false;
-    }
-  }
-  return true;
-}
+bool IsExternalSolverName(const std::string& name) { return core::IsSolverName(name); }
 
 std::string ExternalModelName(const std::string& solver) { return "external:" + solver; }
 
@@ -57,8 +50,8 @@ absl::StatusOr<std::pair<std::string, std::string>> SplitExternalFlag(const std:
   if (eq == std::string::npos) return absl::InvalidArgumentError("expected NAME=COMMAND");
   std::pair<std::string, std::string> out{value.substr(0, eq), value.substr(eq + 1)};
   if (!IsExternalSolverName(out.first)) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "'", out.first, "' is not a solver name (1-64 letters, digits, '_', '-', '.')"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("'", out.first, "' is not a solver name (", core::kSolverNameRule, ")"));
   }
   if (absl::StripAsciiWhitespace(out.second).empty()) {
     return absl::InvalidArgumentError("the command is empty");

@@ -1,7 +1,7 @@
 // What the wire contract (rotortrim.v1 protos) needs besides the protos
 // themselves, without the domain types of the models or the trim engine:
-// status names, load vectors, external solver names, a layer's catalogue
-// rules and defaults on the wire, and the size limits of a request. Used by
+// status names, load vectors, external solver names, and a layer's catalogue
+// rules and defaults on the wire (a request's size limits: core/case.h). Used by
 // the store, the case-file parser and trimctl; proto/convert/case_convert.h
 // converts to the domain types.
 #pragma once
@@ -32,23 +32,6 @@ absl::Status CheckLayerSettings(const v1::Layer& layer, int index, const std::st
 // Per-evaluation deadline (Layer.deadline_s, case key `deadline`; default
 // and range: core::kDeadline): the deadline an evaluation of `layer` gets, s.
 double DeadlineSeconds(const v1::Layer& layer);
-
-// Size limits, checked before any work (a request past them is refused
-// naming the limit: without them one case could take trimd or every worker
-// past its memory, and again at every restart).
-inline constexpr int kMaxRotors = 16;
-inline constexpr int kMaxBlades = static_cast<int>(core::kBlades.hi);  // core::kBlades's rule
-inline constexpr int kMaxControls = 4 * kMaxRotors;  // every variable of every rotor
-inline constexpr int kMaxTargets = 6 * (kMaxRotors + 1);
-inline constexpr int kMaxLayers = 8;
-inline constexpr int kMaxTableEntries = 1000;  // radial tables, airfoil stations
-// actuator: radial x azimuthal elements of all rotors.
-inline constexpr long long kMaxGridElements = core::kMaxLayerGridElements;
-// actuator with sectional loads: elements whose loads an evaluation returns.
-inline constexpr long long kMaxSectionalElements = 250'000;
-// unsteady: wake vortex elements kept (blades x (span panels + 1) x wake
-// revolutions x steps per revolution, all rotors).
-inline constexpr long long kMaxWakeElements = 250'000;
 
 // External flow solvers (docs/external_solvers.md): a name is 1-64 letters,
 // digits, '_', '-' or '.'; a worker that runs solver NAME advertises the model

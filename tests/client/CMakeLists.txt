@@ -43,3 +43,7 @@ add_executable(geometry_rules_test geometry_rules_test.cc)
 target_link_libraries(geometry_rules_test PRIVATE rotortrim_casefile rotortrim_convert GTest::gmock
   GTest::gtest_main)
 add_test(NAME geometry_rules_test COMMAND geometry_rules_test)
+add_executable(whole_case_rules_test whole_case_rules_test.cc)
+target_link_libraries(whole_case_rules_test PRIVATE rotortrim_casefile rotortrim_convert
+  GTest::gmock GTest::gtest_main)
+add_test(NAME whole_case_rules_test COMMAND whole_case_rules_test)

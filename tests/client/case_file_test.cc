@@ -913,7 +913,7 @@ TEST(ParseCaseText, EveryErrorClassNamesFileLineAndKey) {
       // External layers.
       {With("model: actuator, inflow: uniform, radial: 40, azimuthal: 72, ",
             "model: external, settings: {grid: L1}, "),
-       f + "24: layers[0].solver", "missing required key"},
+       f + "24: layers[0].solver", "required for the external model"},
       {With("model: actuator, inflow: uniform, radial: 40, azimuthal: 72, ",
             "model: external, solver: 'my solver', "),
        f + "24: layers[0].solver", "'my solver' is not a solver name"},

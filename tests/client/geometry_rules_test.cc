@@ -47,10 +47,6 @@ const std::vector<std::string> kLines = {
     "layers: [{model: actuator}]",                 // 15
 };
 
-std::string CaseText(const std::map<int, std::string>& edits) {
-  return rule_table::CaseText(kLines, edits);
-}
-
 v1::Rotor* Rotor(v1::TrimRequest* r) { return r->mutable_case_()->mutable_rotors(0); }
 
 void SetTable(v1::RadialTable* t, const std::vector<double>& r, const std::vector<double>& v) {
@@ -64,14 +60,7 @@ void AddStation(v1::Rotor* rotor, double r) {
   st->mutable_airfoil()->set_builtin("naca0012");
 }
 
-struct Row {
-  GeometryRule rule;
-  std::map<int, std::string> edits;  // the case file's lines replaced
-  std::string parse_error;           // after "FILE:"; empty: no case-file form
-  bool typed;                        // the YAML typing refuses the value before the rule is reached
-  std::function<void(v1::TrimRequest*)> wire;
-  std::string wire_error;
-};
+using Row = rule_table::Row<GeometryRule>;
 
 const std::vector<Row>& Rows() {
   static const std::vector<Row> rows = {
@@ -211,32 +200,7 @@ const std::vector<Row>& Rows() {
 }
 
 TEST(GeometryRules, EveryRuleNamesFileLineKeyAndTheSameRuleOnTheWire) {
-  absl::StatusOr<v1::TrimRequest> valid = client::ParseCaseText(CaseText({}), kFile);
-  ASSERT_TRUE(valid.ok()) << valid.status();
-  ASSERT_TRUE(convert::ValidateRequest(*valid).ok());
-  std::set<GeometryRule> broken;
-  for (const Row& row : Rows()) {
-    const int rule = static_cast<int>(row.rule);
-    if (!row.parse_error.empty()) {
-      absl::StatusOr<v1::TrimRequest> parsed = client::ParseCaseText(CaseText(row.edits), kFile);
-      ASSERT_FALSE(parsed.ok()) << "rule " << rule << " accepted in a case file";
-      EXPECT_EQ(parsed.status().message(), absl::StrCat(kFile, ":", row.parse_error))
-          << "rule " << rule;
-      if (!row.typed) {
-        EXPECT_EQ(rule_table::RuleOf(row.parse_error, 2), rule_table::RuleOf(row.wire_error, 1))
-            << "rule " << rule;
-      }
-    }
-    v1::TrimRequest request = *valid;
-    row.wire(&request);
-    absl::StatusOr<convert::ValidatedRequest> v = convert::ValidateRequest(request);
-    ASSERT_FALSE(v.ok()) << "rule " << rule << " accepted on the wire";
-    EXPECT_EQ(v.status().message(), row.wire_error) << "rule " << rule;
-    broken.insert(row.rule);
-  }
-  for (int r = 0; r < static_cast<int>(GeometryRule::kCount_); ++r) {
-    EXPECT_TRUE(broken.count(static_cast<GeometryRule>(r))) << "rule " << r << " is not broken";
-  }
+  rule_table::ExpectEachRuleInBothForms(kLines, kFile, Rows());
 }
 
 }  // namespace

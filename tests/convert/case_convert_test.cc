@@ -456,7 +456,8 @@ TEST(ValidateRequest, RejectsBadLayerSettingsNamingTheField) {
          l->set_model("external");
          l->mutable_external()->set_solver("cfd/fine");
        },
-       "layers[0].external.solver: 'cfd/fine' is not a solver name (letters, digits, '_', '-', "
+       "layers[0].external.solver: 'cfd/fine' is not a solver name (1-64 letters, digits, '_', "
+       "'-', "
        "'.')"},
       {[](v1::Layer* l) {
          l->set_model("external");

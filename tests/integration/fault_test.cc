@@ -901,7 +901,7 @@ TEST_F(FaultTest, OversizedRequestsAreRefusedBeforeAnyWork) {
   {
     v1::TrimRequest req = unsteady;
     req.mutable_layers(0)->mutable_unsteady()->set_dpsi_deg(0.01);
-    refused(req, "layers[0].unsteady: ");
+    refused(req, "layers[0]: ");
     refused(req,
             "wake elements (blades x (span panels + 1) x wake revolutions x steps per "
             "revolution) is more than the limit of 250000");

@@ -20,6 +20,20 @@ constexpr bool IsPlainName(std::string_view name) {
   return true;
 }
 
+inline constexpr char kSolverNameRule[] = "1-64 letters, digits, '_', '-', '.'";
+
+// An external flow solver's name (a layer's `solver`, `--external NAME=...`):
+// 1 to 64 of [A-Za-z0-9_.-].
+constexpr bool IsSolverName(std::string_view name) {
+  if (name.empty() || name.size() > 64) return false;
+  for (char c : name) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '_' || c == '-' || c == '.';
+    if (!ok) return false;
+  }
+  return true;
+}
+
 inline constexpr char kCredentialNameRule[] =
     "must be 1 to 64 letters, digits, '.', '_', '@' or '-'";
 
