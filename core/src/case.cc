@@ -251,7 +251,39 @@ std::optional<CaseError> CheckLayers(const GivenCase& c) {
   return std::nullopt;
 }
 
+// 250000 as "250 000".
+std::string Grouped(long long n) {
+  const std::string digits = absl::StrCat(n);
+  std::string out;
+  for (size_t i = 0; i < digits.size(); ++i) {
+    if (i > 0 && (digits.size() - i) % 3 == 0) out.push_back(' ');
+    out.push_back(digits[i]);
+  }
+  return out;
+}
+
 }  // namespace
+
+std::string CaseLimitsTable() {
+  const std::pair<const char*, std::string> rows[] = {
+      {"rotors", Grouped(kMaxRotors)},
+      {"blades per rotor", Grouped(static_cast<long long>(kBlades.hi))},
+      {"controls", absl::StrCat(Grouped(kMaxControls), " (every variable of every rotor)")},
+      {"targets", absl::StrCat(Grouped(kMaxTargets), " (every load, total and per rotor)")},
+      {"layers", Grouped(kMaxLayers)},
+      {"entries of a radial table, airfoil stations", Grouped(kMaxTableEntries)},
+      {"actuator: radial × azimuthal × rotors", Grouped(kMaxGridElements)},
+      {"actuator with `sectional_loads`: radial × azimuthal × rotors",
+       Grouped(kMaxSectionalElements)},
+      {"unsteady: blades (all rotors) × (span panels + 1) × wake revolutions × steps per "
+       "revolution",
+       Grouped(kMaxWakeElements)},
+      {"`deadline`", absl::StrCat(Grouped(static_cast<long long>(kDeadline.hi / 86400)), " days")},
+  };
+  std::string out = "| what | limit |\n|---|---|\n";
+  for (const auto& [what, limit] : rows) absl::StrAppend(&out, "| ", what, " | ", limit, " |\n");
+  return out;
+}
 
 std::optional<CaseError> ValidateCasePhysics(const GivenCase& c, int* reference_rotor) {
   if (std::optional<CaseError> e = CheckRotors(c)) return e;

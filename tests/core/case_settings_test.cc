@@ -1,6 +1,7 @@
 // The case settings catalogue (flight and rotors): consistent with itself,
 // its rules worded as the layer settings' are, and the tables of
-// docs/case_file.md are the ones it generates.
+// docs/case_file.md are the ones it generates (the size limits' too,
+// core/case.h).
 #include "core/case_settings.h"
 
 #include <gmock/gmock.h>
@@ -11,6 +12,8 @@
 #include <set>
 #include <sstream>
 #include <string>
+
+#include "core/case.h"
 
 namespace rotortrim::core {
 namespace {
@@ -166,6 +169,18 @@ TEST(CaseSettings, TheCaseFileDocsHoldTheCataloguesTables) {
         << "\", must hold the catalogue's table (core/include/core/case_settings.h) as it is:\n"
         << table;
   }
+}
+
+TEST(CaseLimits, TheCaseFileDocsHoldTheLimitsTable) {
+  std::ifstream in(std::string(ROTORTRIM_SOURCE_DIR) + "/docs/case_file.md");
+  ASSERT_TRUE(in) << "docs/case_file.md";
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string table = CaseLimitsTable();
+  EXPECT_NE(text.str().find(table), std::string::npos)
+      << "docs/case_file.md, \"Limits\", must hold the table of core/include/core/case.h as it "
+         "is:\n"
+      << table;
 }
 
 }  // namespace

@@ -132,6 +132,10 @@ struct ValidatedCase {
   ResolvedTrimProblem trim;
 };
 
+// The docs' table of the size limits (docs/case_file.md, "Limits"), in
+// Markdown.
+std::string CaseLimitsTable();
+
 // The rules of the case's physics alone (flight, rotors, reference): what an
 // evaluation of a case needs. The first broken rule, or nullopt; *reference_rotor
 // (may be null) is set when they hold.
