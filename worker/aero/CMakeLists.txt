@@ -7,7 +7,6 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${ROTORTRIM_NACA0
 configure_file(builtin_airfoils.cc.in ${CMAKE_CURRENT_BINARY_DIR}/builtin_airfoils.cc @ONLY)
 
 add_library(rotortrim_aero STATIC
-  rotor_case.cc
   airfoil.cc
   ${CMAKE_CURRENT_BINARY_DIR}/builtin_airfoils.cc
   inflow.cc

@@ -1,15 +1,16 @@
-#include "worker/aero/rotor_case.h"
+#include "core/case_spec.h"
 
 #include <algorithm>
 #include <cstddef>
 #include <iterator>
 #include <limits>
 
-namespace rotortrim::aero {
+namespace rotortrim::core {
 
 double RadialDistribution::At(double r_over_r_query) const {
-  // Malformed distributions are rejected by ValidateActuatorInputs; if one is
-  // used anyway the result is NaN rather than a plausible-looking number.
+  // Malformed distributions are rejected by core::ValidateCase (and the
+  // models' ValidateActuatorInputs); if one is used anyway the result is NaN
+  // rather than a plausible-looking number.
   if (value.empty() || r_over_r.size() != value.size()) {
     return std::numeric_limits<double>::quiet_NaN();
   }
@@ -29,4 +30,4 @@ double RotorSpec::TwistAt(double r_over_r) const {
   return twist_table_rad.At(r_over_r);
 }
 
-}  // namespace rotortrim::aero
+}  // namespace rotortrim::core
