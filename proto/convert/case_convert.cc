@@ -193,6 +193,32 @@ absl::StatusOr<aero::UnsteadyOptions> UnsteadyOptionsFromProto(const v1::Layer& 
   return o;
 }
 
+namespace {
+
+// A layer's model settings, typed (its rules hold: core::ValidateCase).
+absl::StatusOr<core::ModelSettings> ModelSettingsFromProto(const v1::Layer& l) {
+  switch (core::ModelFromName(l.model()).value_or(core::Model::kAnalytic)) {
+    case core::Model::kActuator: {
+      absl::StatusOr<aero::ActuatorOptions> o = ActuatorOptionsFromProto(l, "layer");
+      if (!o.ok()) return o.status();
+      return *o;
+    }
+    case core::Model::kUnsteady: {
+      absl::StatusOr<aero::UnsteadyOptions> o = UnsteadyOptionsFromProto(l, "layer");
+      if (!o.ok()) return o.status();
+      return *o;
+    }
+    case core::Model::kExternal:
+      return core::ExternalSettings{
+          l.external().solver(), {l.external().settings().begin(), l.external().settings().end()}};
+    case core::Model::kAnalytic:
+      break;
+  }
+  return core::AnalyticTestSettings{l.analytic_test().delay_ms(), l.analytic_test().error()};
+}
+
+}  // namespace
+
 std::vector<aero::RotorControls> RotorControlsFromSlots(const std::vector<double>& slots_rad,
                                                         int rotors) {
   std::vector<aero::RotorControls> out(static_cast<size_t>(rotors));
@@ -268,6 +294,9 @@ absl::StatusOr<ValidatedRequest> ValidateRequest(const v1::TrimRequest& request)
     // Workers advertise each external solver they run as "external:NAME".
     if (ls.model == "external") ls.model = ExternalModelName(l.external().solver());
     out.trim.layers.push_back(ls);
+    absl::StatusOr<core::ModelSettings> model = ModelSettingsFromProto(l);
+    if (!model.ok()) return model.status();
+    out.models.push_back(std::move(*model));
   }
   return out;
 }

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "core/case.h"
 #include "core/case_settings.h"
 #include "core/layer_settings.h"
 #include "proto/convert/wire.h"
@@ -48,11 +49,9 @@ absl::StatusOr<std::vector<aero::RotorControls>> RotorControlsFromProto(
 std::vector<aero::RotorControls> RotorControlsFromSlots(const std::vector<double>& slots_rad,
                                                         int rotors);
 
-// The whole request: validated case, controls, targets, tolerances, layers.
-struct ValidatedRequest {
-  aero::CaseSpec case_spec;
-  trim::TrimSpec trim;
-};
+// The whole request, validated (core::ValidateCase) and typed: the case's
+// physics, its trim problem and each layer's Newton and model settings.
+using ValidatedRequest = core::Case;
 absl::StatusOr<ValidatedRequest> ValidateRequest(const v1::TrimRequest& request);
 
 }  // namespace rotortrim::convert

@@ -7,6 +7,8 @@
 #include <functional>
 #include <numbers>
 #include <string>
+#include <utility>
+#include <variant>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -380,6 +382,37 @@ TEST(ValidateRequest, LayerJacobianPolicyAndToleranceReachTheTrimSpec) {
   EXPECT_EQ(ls.jacobian, trim::LayerJacobian::kLowerLayer);
   EXPECT_FALSE(ls.jacobian_refresh);
   EXPECT_THAT(ls.tolerances, ElementsAre(1e-5, 1e-5, 1e-5, 1e-7, 1e-7, 1e-7));
+}
+
+TEST(ValidateRequest, EachLayerCarriesItsModelsTypedSettings) {
+  v1::TrimRequest req = Coaxial();
+  req.mutable_layers(0)->set_model("actuator");
+  req.mutable_layers(0)->set_inflow(v1::INFLOW_MODEL_LINEAR);
+  req.mutable_layers(0)->set_radial(30);
+  v1::Layer* l2 = req.add_layers();
+  l2->set_model("unsteady");
+  l2->mutable_unsteady()->set_dpsi_deg(5);
+  v1::Layer* l3 = req.add_layers();
+  l3->set_model("external");
+  l3->mutable_external()->set_solver("hmb3.L2");
+  (*l3->mutable_external()->mutable_settings())["grid"] = "L2";
+  absl::StatusOr<ValidatedRequest> v = ValidateRequest(req);
+  ASSERT_TRUE(v.ok()) << v.status();
+  ASSERT_EQ(v->models.size(), 3u);
+  const auto* actuator = std::get_if<core::ActuatorOptions>(&v->models[0]);
+  ASSERT_NE(actuator, nullptr);
+  EXPECT_EQ(actuator->inflow, core::InflowKind::kLinear);
+  EXPECT_EQ(actuator->radial, 30);
+  EXPECT_EQ(actuator->azimuthal, 72);  // the catalogue's default
+  const auto* unsteady = std::get_if<core::UnsteadyOptions>(&v->models[1]);
+  ASSERT_NE(unsteady, nullptr);
+  EXPECT_DOUBLE_EQ(unsteady->dpsi, 5 * kDeg);  // radians
+  EXPECT_EQ(unsteady->span_panels, 20);
+  const auto* external = std::get_if<core::ExternalSettings>(&v->models[2]);
+  ASSERT_NE(external, nullptr);
+  EXPECT_EQ(external->solver, "hmb3.L2");
+  EXPECT_THAT(external->settings,
+              ElementsAre(std::pair<const std::string, std::string>("grid", "L2")));
 }
 
 TEST(ValidateRequest, AnExternalLayerDispatchesToItsSolversModelName) {

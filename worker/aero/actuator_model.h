@@ -12,45 +12,16 @@
 
 #include "absl/status/statusor.h"
 #include "core/layer_settings.h"
+#include "core/model_settings.h"
 #include "worker/aero/rotor_case.h"
 
 namespace rotortrim::aero {
 
-enum class InflowKind {
-  kUniform,  // Glauert momentum, uniform over the disk
-  kLinear,   // Glauert mean + Drees first-harmonic distribution
-  kBemt,     // annulus blade-element momentum with Prandtl tip and root loss
-  // Glauert mean + first harmonics driven by the rotor's own thrust and
-  // aerodynamic roll and pitch moments (static Pitt-Peters, Peters-HaQuang
-  // L matrix): the inflow answers the moments a rigid rotor makes
-  kPittPeters,
-};
-
-// Rotor-on-rotor wake interference (docs/actuator_model.md, "Interference").
-enum class InterferenceKind {
-  kAuto,    // detected from hub positions and shaft axes (coaxial stacks)
-  kNone,    // every rotor isolated
-  kMutual,  // as kAuto, and a rotor in a wake also induces inflow at its source's disk
-            // (vortex cylinder upstream of it); the rotors are solved in turn until
-            // their mean induced inflows agree (outer iteration)
-};
-
-// Blade-tip loss of the uniform, linear and Pitt-Peters inflow models (docs/
-// actuator_model.md, "Tip loss"). BEMT carries Prandtl's loss per annulus.
-enum class TipLoss {
-  kNone,     // every element lifts up to the tip
-  kPrandtl,  // lift only inboard of x = B, B = 1 - sqrt(2 |C_T|) / N_b (Prandtl's
-             // factor in its closed form; C_T the rotor's own), and the momentum
-             // balance over the effective disk pi (B R)^2: lambda_i = C_T /
-             // (2 B^2 sqrt(mu^2 + lambda^2)), in hover sqrt(C_T / 2) / B;
-             // drag up to the tip
-};
-
-// Velocity of an upper rotor's wake where it meets a lower rotor.
-enum class WakeModel {
-  kFullyDeveloped,  // 2 v_i inside r < R / sqrt(2) (ideal vena contracta)
-  kDeveloping,      // v_i (1 + d / sqrt(d^2 + R^2)) inside the radius that conserves mass
-};
+using core::ActuatorOptions;
+using core::InflowKind;
+using core::InterferenceKind;
+using core::TipLoss;
+using core::WakeModel;
 
 // Sectional loads of one rotor on the (r, psi) grid of one blade, N/m.
 // Entry [k * r_over_r.size() + j] is radial element j at azimuth station k.
@@ -60,23 +31,6 @@ struct SectionalLoads {
   std::vector<double> thrust_n_per_m;   // force along the shaft axis per unit span
   std::vector<double> inplane_n_per_m;  // in-plane force opposing the blade motion per unit span
                                         // (the radial drag along the span is not included)
-};
-
-struct ActuatorOptions {
-  InflowKind inflow = InflowKind::kUniform;
-  InterferenceKind interference = InterferenceKind::kAuto;
-  WakeModel wake = WakeModel::kFullyDeveloped;
-  TipLoss tip_loss = TipLoss::kNone;  // kPrandtl needs kUniform, kLinear or kPittPeters inflow
-  bool sectional_loads = false;       // fill RotorResult.sectional
-  int radial = static_cast<int>(core::kRadial.default_value);        // per rotor, >= 1
-  int azimuthal = static_cast<int>(core::kAzimuthal.default_value);  // per rotor, >= 4
-  // Per-rotor solve (docs/actuator_model.md): Newton on the inflow ratios and
-  // (articulated rotors) the flap angles at the azimuth stations; one
-  // iteration = one blade-element sweep of the rotor.
-  int max_inflow_iterations = 200;   // sweeps per rotor, >= 1
-  double inflow_tolerance = 1e-8;    // on lambda: converged when the next step is smaller, > 0
-  double inflow_relaxation = 0.5;    // relaxed fixed-point fallback steps, in (0, 1]
-  double flap_tolerance_rad = 1e-8;  // on beta: converged when the next step is smaller, > 0
 };
 
 // Which share of the elements this process computes, and how partial sums

@@ -15,17 +15,15 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "core/layer_settings.h"
+#include "core/model_settings.h"
 #include "worker/aero/actuator_model.h"
 #include "worker/aero/rotor_case.h"
 #include "worker/aero/vortex_kernel.h"
 
 namespace rotortrim::aero {
 
-// Where the span nodes (panel edges) of a blade sit (docs/unsteady_model.md,
-// "Blades"): kUniform, equal panels; kCosine, full-cosine spacing
-// x_k = x0 + (1 - x0) (1 - cos(pi k / N)) / 2, panels clustered at the tip
-// and at the root cutout (both carry a rolled-up vortex).
-enum class SpanSpacing { kUniform, kCosine };
+using core::SpanSpacing;
+using core::UnsteadyOptions;
 
 // Span stations of a blade of N panels from x0 = root_cutout to the tip, in
 // r/R: nodes[0..N] (panel edges) and mid[0..N-1] (collocation points, the
@@ -35,71 +33,6 @@ struct SpanStations {
   std::vector<double> nodes, mid, width;
 };
 SpanStations MakeSpanStations(double x0, int panels, SpanSpacing spacing);
-
-// Options of the unsteady model. Defaults are the documented defaults.
-struct UnsteadyOptions {
-  // Azimuth step of the reference rotor, radians, in (0, pi/4]; the time step
-  // is dt = dpsi / Omega_ref for all rotors. 2 pi / dpsi is rounded to an
-  // integer number of steps per revolution (the step actually used is
-  // 2 pi / steps).
-  double dpsi = core::kDpsi.default_value * std::numbers::pi / 180.0;
-  // Bound-vortex panels per blade over root_cutout..tip, >= 1.
-  int span_panels = static_cast<int>(core::kSpanPanels.default_value);
-  // Spacing of their edges (MakeSpanStations); kUniform is the default.
-  SpanSpacing span_spacing = SpanSpacing::kUniform;
-  // Wake kept for this many reference-rotor revolutions, >= 1.
-  int wake_revolutions = static_cast<int>(core::kWakeRevolutions.default_value);
-  // March at most this many revolutions, >= 1.
-  int max_revolutions = static_cast<int>(core::kMaxRevolutions.default_value);
-  // On the relative change of revolution-averaged loads, > 0.
-  double periodic_tolerance = core::kPeriodicTolerance.default_value;
-  // The march does not stop on periodicity before this many revolutions
-  // (>= 1; capped by max_revolutions).
-  int min_revolutions = 1;
-  VortexCore core = VortexCore::kVatistas;
-  // Wake age (reference-rotor revolutions, > 0) up to which wake nodes move
-  // freely; older nodes keep the velocity they had at that age (the tail is
-  // convected rigidly). >= wake_revolutions: the whole wake is free.
-  double free_wake_revolutions = 1e9;
-  // Far wake (docs/unsteady_model.md, "Far wake"): revolutions, in [0, 1000],
-  // of prescribed helices continuing each blade's root and tip vortex
-  // beyond the wake_revolutions of free wake; 0 truncates the wake there.
-  // Added once the wake has its full length, if its last revolution is
-  // rolled up (near_wake_angle below 2 pi (wake_revolutions - 1)).
-  double far_wake_revolutions = core::kFarWakeRevolutions.default_value;
-  // Where the rolled-up root and tip vortices (wake older than
-  // near_wake_angle) sit: false, at the root and tip span nodes; true, at
-  // the nodes nearest the centroids of the trailed vorticity inboard and
-  // outboard of the peak circulation (Betz; docs/unsteady_model.md, "Wake").
-  bool rollup_at_centroids = false;
-  // Wake age (reference-rotor azimuth, radians, > 0) over which the wake is
-  // the full lattice of trailed and shed filaments; older wake is rolled up
-  // into a tip and a root vortex per blade (docs/unsteady_model.md, "Wake").
-  // Rounded to whole steps, at least one; >= 2 pi wake_revolutions keeps the
-  // whole wake as a sheet.
-  double near_wake_angle = 30.0 * std::numbers::pi / 180.0;
-  // Initial core radius r_0 of every filament, in chords of the blade at
-  // 0.75 R, > 0; the core grows with age (Squire):
-  //   r_c^2 = r_0^2 + 4 alpha delta nu t,  alpha = 1.25643.
-  double core_radius_chords = core::kCoreRadius.default_value;
-  // Initial core radius of the rolled-up tip and root vortices (wake older
-  // than near_wake_angle), in chords at 0.75 R, > 0; same Squire growth.
-  double rollup_core_radius_chords = 0.5;
-  double core_delta = 50.0;                  // Squire's turbulent-viscosity factor delta, >= 1
-  double kinematic_viscosity_m2_s = 1.5e-5;  // nu, air, > 0
-  // Circulation iteration per time step: relaxed Newton on
-  // Gamma = 1/2 U c Cl(alpha_eff(Gamma), M) (step times circulation_relaxation,
-  // halved while it does not reduce the residual) until
-  // max |Gamma - 1/2 U c Cl| <= circulation_tolerance * Omega R c_75 (own rotor).
-  // When Newton stops reducing the residual (8 iterations without a new best,
-  // a panel cycling at a kink of the table near C_l,max) or hits
-  // max_circulation_iterations, nonlinear Gauss-Seidel sweeps (each panel's
-  // own equation solved by bracketing) continue from the best iterate, up to
-  // max_circulation_iterations sweeps (docs/unsteady_model.md).
-  double circulation_relaxation = 1.0;   // in (0, 1]
-  double circulation_tolerance = 1e-6;   // > 0
-  int max_circulation_iterations = 200;  // >= 1
-};
 
 // Loads of one blade at each time step of the last revolution (for plots).
 struct UnsteadyBladeHistory {

@@ -10,13 +10,11 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "core/model_settings.h"
+
 namespace rotortrim::aero {
 
-// Vortex core model of the wake filaments (docs/unsteady_model.md, "Core").
-enum class VortexCore {
-  kVatistas,   // Vatistas n = 2: v = Gamma h / (2 pi sqrt(rc^4 + h^4))
-  kLambOseen,  // Lamb-Oseen: v = Gamma / (2 pi h) (1 - exp(-1.25643 h^2 / rc^2))
-};
+using core::VortexCore;
 
 // Oseen's constant alpha of the Lamb-Oseen core and of Squire's core growth.
 inline constexpr double kOseenAlpha = 1.25643;

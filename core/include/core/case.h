@@ -1,4 +1,5 @@
-// A whole case as given in a case file or on the wire: the flight condition,
+// A whole case, as given (GivenCase) and validated (Case). As given in a case
+// file or on the wire: the flight condition,
 // the rotors, the reference, the layers and the trim problem, composed from
 // the given forms of their parts. One validator (ValidateCase) checks every
 // rule of a case: each part's own (core/case_settings.h,
@@ -15,10 +16,13 @@
 #include <vector>
 
 #include "core/case_settings.h"
+#include "core/case_spec.h"
 #include "core/layer_settings.h"
 #include "core/model_catalogue.h"
+#include "core/model_settings.h"
 #include "core/rotor_geometry.h"
 #include "core/trim_problem.h"
+#include "core/trim_spec.h"
 
 namespace rotortrim::core {
 
@@ -130,6 +134,16 @@ struct CaseError {
 struct ValidatedCase {
   int reference_rotor = 0;  // index into the rotors
   ResolvedTrimProblem trim;
+};
+
+// A validated case, typed as the models and the trim engine take it (SI,
+// radians): its physics, its trim problem and each layer as its Newton
+// settings (trim.layers[i]) and its model's settings (models[i]). Built from
+// the wire once ValidateCase holds (convert::ValidateRequest).
+struct Case {
+  CaseSpec case_spec;  // flight, reference, rotors
+  TrimSpec trim;       // controls, targets and their tolerances, each layer's Newton settings
+  std::vector<ModelSettings> models;  // each layer's model settings, layer order
 };
 
 // The docs' table of the size limits (docs/case_file.md, "Limits"), in
