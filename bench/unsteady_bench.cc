@@ -10,8 +10,9 @@
 // +-0.1 deg on every control and prints the forward differences (the trim's
 // Jacobian columns); `unsteady_bench study 521|ct [key=value ...]` prints the
 // loads at the given options and with each resolution doubled (wake length,
-// span panels, time step: the resolution study of docs/validation.md), the last revolution's
-// and the mean of the last `avg` revolutions (default 4) with its standard error. Keys: ranks,
+// span panels, time step: the resolution study of docs/validation.md): the model's loads (the
+// mean of the last `average_revolutions` when not periodic) and the mean of the last `avg`
+// revolutions (default and model option average_revolutions) with its standard error. Keys: ranks,
 // theta0, theta1c, theta1s, shaft (deg), dpsi (deg), panels, spacing (uniform|cosine), wake,
 // far (revolutions), betz (0|1), maxrev, minrev, tol, core (vatistas|lamb_oseen), near (deg),
 // rc, rcr, free, delta, relax, ctol, maxit, avg (study).
@@ -85,9 +86,13 @@ void PrintResult(const Run& r) {
   }
   std::printf(
       "  %.2f s, %d revolutions, periodic %d (period %d), last change %.2e, unconverged %d of %d "
-      "steps (Gauss-Seidel fallback %d), C_FY %.6e\n",
+      "steps (Gauss-Seidel fallback %d), C_FY %.6e (mean of %d revolutions)\n",
       r.seconds, u.revolutions, u.periodic ? 1 : 0, u.period_revolutions, u.last_change,
-      u.circulation_unconverged_steps, u.steps, u.circulation_fallback_steps, u.total.cfy);
+      u.circulation_unconverged_steps, u.steps, u.circulation_fallback_steps, u.total.cfy,
+      u.averaged_revolutions);
+  const Coefficients& t = u.total;
+  std::printf("  result CFX %+.6e CFY %+.6e CFZ %+.6e CMX %+.6e CMY %+.6e CMZ %+.6e\n", t.cfx,
+              t.cfy, t.cfz, t.cmx, t.cmy, t.cmz);
 }
 
 int Diagnose(int argc, char** argv) {
@@ -99,7 +104,7 @@ int Diagnose(int argc, char** argv) {
   if (ct) u[0].theta0 = 8.0 * d;
   UnsteadyOptions o;
   int ranks = 1;
-  int average = 4;  // study: revolutions averaged (the last ones)
+  int average = o.average_revolutions;  // study: revolutions averaged (the last ones)
   for (int i = 3; i < argc; ++i) {
     const std::string a = argv[i];
     const std::size_t eq = a.find('=');
@@ -112,7 +117,7 @@ int Diagnose(int argc, char** argv) {
     if (k == "ranks")
       ranks = static_cast<int>(v);
     else if (k == "avg")
-      average = std::max(1, static_cast<int>(v));
+      o.average_revolutions = average = std::max(1, static_cast<int>(v));
     else if (k == "theta0")
       u[0].theta0 = v * d;
     else if (k == "theta1c")
@@ -284,7 +289,8 @@ int main(int argc, char** argv) {
   UnsteadyOptions o;
   const Run r1 = Evaluate(1, o);
   const Run r2 = Evaluate(2, o);
-  std::printf("paper 5.21, default options (dpsi 10 deg, 20 panels, 3-revolution wake):\n");
+  std::printf("paper 5.21, default options (dpsi %.0f deg, %d panels, %d-revolution wake):\n",
+              o.dpsi * 180.0 / std::numbers::pi, o.span_panels, o.wake_revolutions);
   std::printf("  1 rank : %.2f s, %d revolutions, periodic %d, last change %.2e, C_FY %.6f\n",
               r1.seconds, r1.result.revolutions, r1.result.periodic ? 1 : 0, r1.result.last_change,
               r1.result.total.cfy);

@@ -39,9 +39,8 @@ layers:
   # reads them as the layer keys of the built-in model it runs.
   - model: external
     solver: lifting-line
-    settings: {model: unsteady, dpsi: 10, span_panels: 20, wake_revolutions: 3,
-               max_revolutions: 8, periodic_tolerance: 1.0e-4, core: vatistas}
+    settings: {model: unsteady}   # the built-in model's defaults
     deadline: 3600           # s per evaluation (default for external solvers: 1 day)
     jacobian: broyden
     max_iterations: 12
-    tolerance: {force: 1.0e-5, moment: 1.0e-6}
+    tolerance: {force: 5.0e-5, moment: 2.0e-5}

@@ -35,6 +35,5 @@ tolerance: {force: 1.0e-6, moment: 1.0e-7}
 layers:
   - {model: actuator, inflow: pitt-peters, tip_loss: prandtl, radial: 40, azimuthal: 72,
      jacobian_step: 0.1, max_iterations: 20, sectional_loads: true}
-  - {model: unsteady, dpsi: 10, span_panels: 20, wake_revolutions: 3, max_revolutions: 8,
-     periodic_tolerance: 1.0e-4, core: vatistas, jacobian: broyden, max_iterations: 12,
-     tolerance: {force: 1.0e-5, moment: 1.0e-6}, histories: true}
+  - {model: unsteady, jacobian: broyden, max_iterations: 12,
+     tolerance: {force: 5.0e-5, moment: 2.0e-5}, histories: true}

@@ -86,8 +86,9 @@ std::string PeriodicityWarning(int layer, const v1::LayerSummary& l) {
   }
   return absl::StrFormat(
       "warning: layer %d (%s): %d of %d evaluations stopped at max_revolutions before they were "
-      "periodic (largest change between the last two revolutions %.2g): their loads carry that "
-      "error; raise max_revolutions",
+      "periodic (largest change between the last two revolutions %.2g): their loads are the "
+      "means of the last average_revolutions and carry the march's wander "
+      "(docs/unsteady_model.md, \"Periodicity\")",
       layer + 1, l.model(), l.not_periodic_evaluations(), l.evaluations(), l.max_last_change());
 }
 

@@ -160,8 +160,11 @@ TEST(UnsteadyPartition, InvalidOptionsNameTheField) {
   UnsteadyOptions o;
   EXPECT_TRUE(ValidateUnsteadyOptions(o).ok());
   EXPECT_EQ(o.span_panels, 20);
-  EXPECT_EQ(o.wake_revolutions, 3);
-  EXPECT_EQ(o.max_revolutions, 8);
+  EXPECT_EQ(o.wake_revolutions, 4);
+  EXPECT_EQ(o.max_revolutions, 24);
+  EXPECT_EQ(o.average_revolutions, 12);
+  EXPECT_EQ(o.far_wake_revolutions, 20);
+  EXPECT_TRUE(o.rollup_at_centroids);
   EXPECT_DOUBLE_EQ(o.dpsi, Deg(10));
   EXPECT_EQ(o.periodic_tolerance, 1e-4);
   EXPECT_EQ(o.core, VortexCore::kVatistas);
@@ -169,6 +172,10 @@ TEST(UnsteadyPartition, InvalidOptionsNameTheField) {
   const absl::Status s = ValidateUnsteadyOptions(o);
   EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(s.message(), "unsteady.span_panels must be >= 1 (got 0)");
+  o = UnsteadyOptions{};
+  o.average_revolutions = 0;
+  EXPECT_EQ(ValidateUnsteadyOptions(o).message(),
+            "unsteady.average_revolutions must be in [1, 500] (got 0)");
   o = UnsteadyOptions{};
   o.dpsi = 0;
   EXPECT_NE(ValidateUnsteadyOptions(o).message().find("unsteady.dpsi"), std::string::npos);

@@ -101,11 +101,13 @@ TEST(PaperTwoLayerCase, LayerTwoConvergesInTwoNewtonIterations) {
   // The paper: 1-2 Newton iterations after layer 1. Measured: 2 (9 evaluations).
   EXPECT_LE(l2.iterations, 2);
   EXPECT_LE(l2.evaluations, 9);
-  // docs/validation.md 9.2: theta0 8.344, theta1c 0.920, theta1s -5.531 deg
-  // (the controls converge to within the layer tolerance, ~0.005 deg).
-  EXPECT_NEAR(l2.x[0] * kRadToDeg, 8.344, 0.01);
-  EXPECT_NEAR(l2.x[1] * kRadToDeg, 0.920, 0.01);
-  EXPECT_NEAR(l2.x[2] * kRadToDeg, -5.531, 0.01);
+  // docs/validation.md 9.2 (the closed default wake): theta0 8.387, theta1c
+  // 0.741, theta1s -5.627 deg. The loads are 12-revolution means whose noise
+  // puts the answer within about 0.04 deg of the root; the evaluations are
+  // deterministic, so the answer is reproducible to far better than 0.01 deg.
+  EXPECT_NEAR(l2.x[0] * kRadToDeg, 8.387, 0.01);
+  EXPECT_NEAR(l2.x[1] * kRadToDeg, 0.741, 0.01);
+  EXPECT_NEAR(l2.x[2] * kRadToDeg, -5.627, 0.01);
   // Layer 1 (static Pitt-Peters inflow with Prandtl's tip loss, lift and
   // momentum; radial-flow drag): 8.925, 1.228, -5.849 deg.
   EXPECT_NEAR(l1.x[0] * kRadToDeg, 8.925, 0.01);
@@ -127,21 +129,22 @@ Trimmed TrimAndReport(const std::string& jacobian) {
 
 // broyden on 5.21 (N = 3): its first Jacobian lies on the staircase to the
 // step layer 1's Jacobian predicts. The goal is N + 2 evaluations,
-// one step landing inside the tolerances; with the standard-form tip loss of
-// layer 1 (B in the lift and in the momentum) that step lands at 1.41
-// tolerances and a second, Broyden-updated step is needed: N + 3 = 6
-// evaluations (docs/validation.md 9.3; the goal is not met on this case).
-TEST(PaperTwoLayerCase, BroydenSpendsNPlusThreeLayerTwoEvaluations) {
+// one step landing inside the tolerances: with the closed default wake and
+// its tolerance above the 12-revolution means' noise (force 5e-5, moment
+// 2e-5) the step lands at 0.28 tolerances, 5 evaluations (docs/validation.md
+// 9.2 and 9.3; at unsteady revision 2, the truncated wake and tolerances of
+// 1e-5 / 1e-6, it landed at 1.41 and took N + 3 = 6).
+TEST(PaperTwoLayerCase, BroydenSpendsNPlusTwoLayerTwoEvaluations) {
   const Trimmed b = TrimAndReport("broyden");
   ASSERT_TRUE(b.summary.converged) << b.summary.message;
   const trim::NewtonSummary& l2 = b.summary.layers[1].newton;
-  EXPECT_EQ(l2.evaluations, 6);
-  EXPECT_EQ(l2.iterations, 2);
+  EXPECT_EQ(l2.evaluations, 5);
+  EXPECT_EQ(l2.iterations, 1);
   EXPECT_EQ(l2.jacobian_evaluations, 3);
   ASSERT_FALSE(l2.history.empty());
   EXPECT_EQ(l2.history[0].jacobian_source, trim::JacobianSource::kPathSimplex);
-  EXPECT_NEAR(l2.x[0] * kRadToDeg, 8.344, 0.01);
-  EXPECT_NEAR(l2.x[2] * kRadToDeg, -5.531, 0.01);
+  EXPECT_NEAR(l2.x[0] * kRadToDeg, 8.415, 0.01);
+  EXPECT_NEAR(l2.x[2] * kRadToDeg, -5.645, 0.01);
 }
 
 // Trims the shipped case `file` as it is (layer 2 broyden) and checks the
@@ -185,22 +188,24 @@ TEST(CoaxialTwoLayerCase, BroydenSpendsNPlusThreeLayerTwoEvaluations) {
 }
 
 // The previous layer's Jacobian, Broyden-updated (the paper's plain mixed
-// Jacobian does not converge): measured 5 = N + 2 layer-2 evaluations, none
-// of them forward differences, one at a time (4 steps).
+// Jacobian does not converge): measured 3 layer-2 evaluations, none of them
+// forward differences, one at a time (2 steps; 5 and 4 steps at unsteady
+// revision 2's truncated wake and tighter tolerance).
 TEST(PaperTwoLayerCase, LowerLayerJacobianSpendsNPlusTwoLayerTwoEvaluations) {
   const Trimmed t = TrimAndReport("lower-layer");
   ASSERT_TRUE(t.summary.converged) << t.summary.message;
   const trim::NewtonSummary& l2 = t.summary.layers[1].newton;
   EXPECT_LE(l2.evaluations, 5);
   EXPECT_EQ(l2.jacobian_evaluations, 0);
-  EXPECT_NEAR(l2.x[0] * kRadToDeg, 8.344, 0.01);
-  EXPECT_NEAR(l2.x[2] * kRadToDeg, -5.531, 0.01);
+  EXPECT_NEAR(l2.x[0] * kRadToDeg, 8.437, 0.01);
+  EXPECT_NEAR(l2.x[2] * kRadToDeg, -5.679, 0.01);
 }
 
 // Hover, trimmed to the measured C_T of 0.00459 at 8 deg: the collective each
-// layer needs is its error as pitch. Measured: layer 1 (BEMT, which
-// overpredicts thrust by ~30%) 6.59 deg, layer 2 (free wake, periodic in
-// revolution 16) 8.24 deg.
+// layer needs is its error as pitch. The case pins the truncated 3-revolution
+// wake of unsteady revision 2 (far_wake: false, rollup_at_centroids: false).
+// Measured: layer 1 (BEMT, which overpredicts thrust by ~30%) 6.59 deg,
+// layer 2 (free wake, periodic in revolution 16) 8.24 deg.
 TEST(CaradonnaTungTwoLayerCase, FreeWakeNeedsTheMeasuredCollective) {
   const Trimmed t = TrimShipped("", "caradonna-tung-hover-two-layer.yaml");
   ASSERT_TRUE(t.summary.converged) << t.summary.message;

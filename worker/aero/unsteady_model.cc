@@ -158,12 +158,13 @@ struct Section {
   bool clamped = false;
 };
 
-// A periodic march of period P > 1 revolutions (a limit cycle): the result's
-// loads become the averages over the last P revolutions (`revs` holds every
-// revolution's rotor averages; the histories stay the last revolution's).
-void AverageOverPeriod(const std::vector<std::vector<UnsteadyRotorResult>>& revs,
-                       UnsteadyResult* result) {
-  const int period = result->period_revolutions;
+// The result's loads become the means over the last `period` revolutions:
+// the period P > 1 of a periodic march (a limit cycle), or the revolutions a
+// march that stopped at its cap is averaged over (`revs` holds at least the
+// last `period` revolutions' rotor averages; the histories stay the last
+// revolution's).
+void AverageOverRevolutions(const std::vector<std::vector<UnsteadyRotorResult>>& revs, int period,
+                            UnsteadyResult* result) {
   const std::size_t last = revs.size();
   std::array<double, 6> total{};
   for (std::size_t i = 0; i < result->rotors.size(); ++i) {
@@ -809,9 +810,10 @@ absl::StatusOr<UnsteadyResult> Solver::Run() {
   std::vector<std::vector<double>> rev_psi(nb_), rev_beta(nb_);
   std::vector<double> rev_ct(nrot), rev_cq(nrot);
   std::vector<BladeLoads> loads;
-  // The last wake_revolutions completed revolutions: the rotors' averages
-  // (without histories), for the multi-revolution periodicity test and the
-  // averages over a period.
+  // The last max(wake_revolutions, average_revolutions) completed
+  // revolutions: the rotors' averages (without histories), for the
+  // multi-revolution periodicity test and the averages over a period or
+  // over the last average_revolutions.
   std::vector<std::vector<UnsteadyRotorResult>> rev_rotors;
   int clamped_rev = 0, rev_unconverged = 0;
   const int max_steps = o_.max_revolutions * steps_per_rev_;
@@ -972,8 +974,10 @@ absl::StatusOr<UnsteadyResult> Solver::Run() {
     rev_unconverged = 0;
     rev_rotors.push_back(result.rotors);
     for (UnsteadyRotorResult& rr : rev_rotors.back()) rr.blades.clear();
-    // A period is at most wake_revolutions long: older revolutions are not needed.
-    if (static_cast<int>(rev_rotors.size()) > o_.wake_revolutions) {
+    // A period is at most wake_revolutions long, the mean at the cap
+    // average_revolutions: older revolutions are not needed.
+    if (static_cast<int>(rev_rotors.size()) >
+        std::max(o_.wake_revolutions, o_.average_revolutions)) {
       rev_rotors.erase(rev_rotors.begin());
     }
     // Periodicity (docs/unsteady_model.md): the smallest period P of
@@ -1002,8 +1006,20 @@ absl::StatusOr<UnsteadyResult> Solver::Run() {
         break;
       }
     }
-    if (result.period_revolutions > 1) AverageOverPeriod(rev_rotors, &result);
+    result.averaged_revolutions = 1;
+    if (result.period_revolutions > 1) {
+      AverageOverRevolutions(rev_rotors, result.period_revolutions, &result);
+      result.averaged_revolutions = result.period_revolutions;
+    }
     if (result.periodic && rev >= o_.min_revolutions) break;
+  }
+  // Not periodic at the cap: the mean of the last average_revolutions
+  // revolutions (docs/unsteady_model.md, "Periodicity").
+  if (!result.periodic && result.revolutions > 0) {
+    const int k =
+        std::min({o_.average_revolutions, result.revolutions, static_cast<int>(rev_rotors.size())});
+    if (k > 1) AverageOverRevolutions(rev_rotors, k, &result);
+    result.averaged_revolutions = k;
   }
   // The wake as the march left it.
   for (int i = 0; i < static_cast<int>(result.rotors.size()); ++i) {
@@ -1043,6 +1059,9 @@ absl::Status ValidateUnsteadyOptions(const UnsteadyOptions& o) {
   if (o.span_panels < 1) return Invalid("span_panels", ">= 1", o.span_panels);
   if (o.wake_revolutions < 1) return Invalid("wake_revolutions", ">= 1", o.wake_revolutions);
   if (o.max_revolutions < 1) return Invalid("max_revolutions", ">= 1", o.max_revolutions);
+  if (o.average_revolutions < 1 || o.average_revolutions > 500) {
+    return Invalid("average_revolutions", "in [1, 500]", o.average_revolutions);
+  }
   if (o.min_revolutions < 1) return Invalid("min_revolutions", ">= 1", o.min_revolutions);
   if (!std::isfinite(o.free_wake_revolutions) || !(o.free_wake_revolutions > 0.0)) {
     return Invalid("free_wake_revolutions", "> 0", o.free_wake_revolutions);

@@ -51,6 +51,10 @@ struct UnsteadyOptions {
   int wake_revolutions = static_cast<int>(core::kWakeRevolutions.default_value);
   // March at most this many revolutions, >= 1.
   int max_revolutions = static_cast<int>(core::kMaxRevolutions.default_value);
+  // A march that ends at max_revolutions without becoming periodic returns
+  // the mean of its last average_revolutions revolutions (>= 1; at most the
+  // revolutions marched; 1: the last revolution).
+  int average_revolutions = static_cast<int>(core::kAverageRevolutions.default_value);
   // On the relative change of revolution-averaged loads, > 0.
   double periodic_tolerance = core::kPeriodicTolerance.default_value;
   // The march does not stop on periodicity before this many revolutions
@@ -71,7 +75,7 @@ struct UnsteadyOptions {
   // near_wake_angle) sit: false, at the root and tip span nodes; true, at
   // the nodes nearest the centroids of the trailed vorticity inboard and
   // outboard of the peak circulation (Betz; docs/unsteady_model.md, "Wake").
-  bool rollup_at_centroids = false;
+  bool rollup_at_centroids = core::kRollupAtCentroids.default_value != 0;
   // Wake age (reference-rotor azimuth, radians, > 0) over which the wake is
   // the full lattice of trailed and shed filaments; older wake is rolled up
   // into a tip and a root vortex per blade (docs/unsteady_model.md, "Wake").
@@ -134,7 +138,7 @@ struct UnsteadyRotorResult {
 };
 
 struct UnsteadyResult {
-  Coefficients total;                       // sum of rotors, last-revolution (or period) average
+  Coefficients total;                       // sum of rotors, averaged_revolutions mean
   std::vector<UnsteadyRotorResult> rotors;  // case order
   int revolutions = 0;                      // reference-rotor revolutions marched
   // Periodic with a period of period_revolutions revolutions (1: the last
@@ -145,7 +149,10 @@ struct UnsteadyResult {
   bool periodic = false;
   int period_revolutions = 0;
   double last_change = 0;  // relative change over the detected period (1 if none; docs)
-  int steps = 0;           // time steps marched
+  // Revolutions the loads are the mean of: the period when periodic, else
+  // min(average_revolutions, revolutions).
+  int averaged_revolutions = 1;
+  int steps = 0;  // time steps marched
   int steps_per_revolution = 0;
   double time_step_s = 0;
   int circulation_unconverged_steps = 0;  // steps whose circulation iteration hit the limit

@@ -335,8 +335,21 @@ inline constexpr LayerSetting kWakeRevolutions{.key = "wake_revolutions",
                                                .unit = "rev",
                                                .lo = 1,
                                                .hi = 50,
-                                               .default_value = 3,
+                                               .default_value = 4,
                                                .doc = "free wake kept behind each blade"};
+inline constexpr LayerSetting kFarWake{
+    .key = "far_wake",
+    .field = "unsteady.truncated_wake",
+    .kind = SettingKind::kBool,
+    .role = SettingRole::kModel,
+    .models = Only(Model::kUnsteady),
+    .default_value = 1,
+    .wire_negated = true,
+    .doc =
+        "each blade's rolled-up root and tip vortex goes on beyond the free wake as prescribed "
+        "helices of `far_wake_revolutions` turns; `false` ends the wake there (the truncated "
+        "wake, which does not converge with wake length in hover; `docs/unsteady_model.md`, "
+        "\"Far wake\")"};
 inline constexpr LayerSetting kFarWakeRevolutions{
     .key = "far_wake_revolutions",
     .field = "unsteady.far_wake_revolutions",
@@ -345,21 +358,24 @@ inline constexpr LayerSetting kFarWakeRevolutions{
     .models = Only(Model::kUnsteady),
     .unit = "rev",
     .lo = 0,
+    .lo_open = true,
     .hi = 1000,
-    .default_value = 0,
+    .default_value = 20,
     .doc =
-        "prescribed helices continuing each blade's rolled-up root and tip vortex beyond the "
-        "free wake (0: the wake ends there; `docs/unsteady_model.md`, \"Far wake\")"};
+        "turns of the far-wake helices (`docs/unsteady_model.md`, \"Far wake\"; ignored with "
+        "`far_wake: false`)"};
 inline constexpr LayerSetting kRollupAtCentroids{
     .key = "rollup_at_centroids",
-    .field = "unsteady.rollup_at_centroids",
+    .field = "unsteady.rollup_at_root_and_tip",
     .kind = SettingKind::kBool,
     .role = SettingRole::kModel,
     .models = Only(Model::kUnsteady),
+    .default_value = 1,
+    .wire_negated = true,
     .doc =
         "the rolled-up root and tip vortices start at the centroids of the trailed vorticity "
-        "inboard and outboard of the peak circulation (Betz) instead of at the root and tip "
-        "(`docs/unsteady_model.md`, \"Wake\")"};
+        "inboard and outboard of the peak circulation (Betz); `false` starts them at the root "
+        "and tip (`docs/unsteady_model.md`, \"Wake\")"};
 inline constexpr LayerSetting kMaxRevolutions{
     .key = "max_revolutions",
     .field = "unsteady.max_revolutions",
@@ -369,11 +385,25 @@ inline constexpr LayerSetting kMaxRevolutions{
     .unit = "rev",
     .lo = 1,
     .hi = 500,
-    .default_value = 8,
+    .default_value = 24,
     .doc =
-        "revolution cap of the time march (hover wakes need about 16 to become periodic, a "
-        "limit cycle of P revolutions needs at least 2P after its onset; "
-        "`docs/unsteady_model.md`, \"Periodicity\")"};
+        "revolution cap of the time march (a march not periodic by then returns the mean of "
+        "its last `average_revolutions`; a limit cycle of P revolutions needs at least 2P "
+        "after its onset; `docs/unsteady_model.md`, \"Periodicity\")"};
+inline constexpr LayerSetting kAverageRevolutions{
+    .key = "average_revolutions",
+    .field = "unsteady.average_revolutions",
+    .kind = SettingKind::kInteger,
+    .role = SettingRole::kModel,
+    .models = Only(Model::kUnsteady),
+    .unit = "rev",
+    .lo = 1,
+    .hi = 500,
+    .default_value = 12,
+    .doc =
+        "a march that reaches `max_revolutions` without becoming periodic returns the mean of "
+        "its last this many revolutions (1: the last revolution; `docs/unsteady_model.md`, "
+        "\"Periodicity\")"};
 inline constexpr LayerSetting kPeriodicTolerance{
     .key = "periodic_tolerance",
     .field = "unsteady.periodic_tolerance",
@@ -488,9 +518,11 @@ inline constexpr const LayerSetting* kLayerSettings[] = {&kModelSetting,
                                                          &kSpanPanels,
                                                          &kCosineSpanSpacing,
                                                          &kWakeRevolutions,
+                                                         &kFarWake,
                                                          &kFarWakeRevolutions,
                                                          &kRollupAtCentroids,
                                                          &kMaxRevolutions,
+                                                         &kAverageRevolutions,
                                                          &kPeriodicTolerance,
                                                          &kCore,
                                                          &kCoreRadius,
