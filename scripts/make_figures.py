@@ -8,7 +8,7 @@ unsteady_bench, two_layer_bench) and gnuplot on PATH:
 
 - docs/figures/ct_thrust.svg: Caradonna & Tung C_T against collective,
   measured, actuator BEMT (docs/validation.md §5) and the unsteady model
-  (build/bin/unsteady_bench diag ct theta0=... maxrev=16).
+  (build/bin/unsteady_bench diag ct theta0=..., the defaults' result).
 - docs/figures/policies_521.svg: layer-2 |r|/tol against layer-2
   evaluations for each Jacobian policy on cases/paper-5.21-two-layer.yaml
   (build/bin/two_layer_bench).
@@ -44,9 +44,8 @@ def ct_figure():
     collectives = [5, 8, 12]
     unsteady = []
     for t in collectives:
-        out = run([os.path.join(BIN, "unsteady_bench"), "diag", "ct", "theta0=%g" % t, "maxrev=16"])
-        rows = re.findall(r"rev\s+\d+ unconverged\s+\d+\s+CFX \S+ CFY (\S+)", out)
-        unsteady.append(float(rows[-1]))
+        out = run([os.path.join(BIN, "unsteady_bench"), "diag", "ct", "theta0=%g" % t])
+        unsteady.append(float(re.search(r"result CFX \S+ CFY (\S+)", out).group(1)))
     plot({"title": "Caradonna & Tung hover, M_tip 0.439: thrust against collective",
           "panels": [{
               "xlabel": "collective theta0 (deg)", "ylabel": "C_T (-)",
