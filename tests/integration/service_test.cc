@@ -698,7 +698,9 @@ TEST_F(ServiceTest, ATlsTrimdServesClientsAndWorkersThatTrustItsCertificate) {
 // free-wake layer with a Broyden-updated Jacobian, through trimd and two
 // mpirun workers of two ranks each.
 // kForwardCase with a second, coarse unsteady layer (Broyden Jacobian, blade
-// load histories returned).
+// load histories returned; the truncated wake with root/tip roll-up, whose
+// coarse march becomes periodic: the closed default wake's does not, and its
+// noisy means would not reach these tolerances).
 std::string TwoLayerCase() {
   std::string text = kForwardCase;
   const std::string layer1 =
@@ -711,6 +713,7 @@ std::string TwoLayerCase() {
                "  - {model: actuator, inflow: uniform, radial: 24, azimuthal: 36, "
                "tolerance: {force: 1.0e-6, moment: 1.0e-7}}\n"
                "  - {model: unsteady, dpsi: 30, span_panels: 6, wake_revolutions: 1,\n"
+               "     far_wake: false, rollup_at_centroids: false,\n"
                "     max_revolutions: 6, periodic_tolerance: 1.0e-6, jacobian: broyden,\n"
                "     histories: true, tolerance: {force: 2.0e-6, moment: 2.0e-7}}\n");
   return text;
@@ -882,6 +885,7 @@ TEST_F(ServiceTest, ExternalSolverLayerTrimsAsTheBuiltInModelAndIsReused) {
   std::string external = builtin;
   const std::string unsteady =
       "  - {model: unsteady, dpsi: 30, span_panels: 6, wake_revolutions: 1,\n"
+      "     far_wake: false, rollup_at_centroids: false,\n"
       "     max_revolutions: 6, periodic_tolerance: 1.0e-6, jacobian: broyden,\n"
       "     histories: true, tolerance: {force: 2.0e-6, moment: 2.0e-7}}\n";
   const size_t at = external.find(unsteady);
@@ -891,6 +895,7 @@ TEST_F(ServiceTest, ExternalSolverLayerTrimsAsTheBuiltInModelAndIsReused) {
       "  - model: external\n"
       "    solver: fvw\n"
       "    settings: {model: unsteady, dpsi: 30, span_panels: 6, wake_revolutions: 1,\n"
+      "               far_wake: false, rollup_at_centroids: false,\n"
       "               max_revolutions: 6, periodic_tolerance: 1.0e-6}\n"
       "    jacobian: broyden\n"
       "    tolerance: {force: 2.0e-6, moment: 2.0e-7}\n");

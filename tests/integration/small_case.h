@@ -53,7 +53,8 @@ inline std::string ExternalForwardCase(const std::string& solver) {
 }
 
 // kForwardCase whose actuator layer keeps sectional loads, then a coarse
-// unsteady layer that keeps blade load histories and its wake.
+// unsteady layer that keeps blade load histories and its wake (the truncated
+// wake with root/tip roll-up, whose coarse march becomes periodic).
 inline std::string SectionalAndHistoriesCase() {
   std::string text = kForwardCase;
   const std::string layer1 =
@@ -65,6 +66,7 @@ inline std::string SectionalAndHistoriesCase() {
                "  - {model: actuator, inflow: uniform, radial: 24, azimuthal: 36, "
                "sectional_loads: true, tolerance: {force: 1.0e-6, moment: 1.0e-7}}\n"
                "  - {model: unsteady, dpsi: 30, span_panels: 6, wake_revolutions: 1,\n"
+               "     far_wake: false, rollup_at_centroids: false,\n"
                "     max_revolutions: 6, periodic_tolerance: 1.0e-6, jacobian: broyden,\n"
                "     histories: true, wake_geometry: true,\n"
                "     tolerance: {force: 2.0e-6, moment: 2.0e-7}}\n");
