@@ -67,7 +67,7 @@ struct UnsteadyRotorResult {
 };
 
 struct UnsteadyResult {
-  Coefficients total;                       // sum of rotors, last-revolution (or period) average
+  Coefficients total;                       // sum of rotors, averaged_revolutions mean
   std::vector<UnsteadyRotorResult> rotors;  // case order
   int revolutions = 0;                      // reference-rotor revolutions marched
   // Periodic with a period of period_revolutions revolutions (1: the last
@@ -78,7 +78,10 @@ struct UnsteadyResult {
   bool periodic = false;
   int period_revolutions = 0;
   double last_change = 0;  // relative change over the detected period (1 if none; docs)
-  int steps = 0;           // time steps marched
+  // Revolutions the loads are the mean of: the period when periodic, else
+  // min(average_revolutions, revolutions).
+  int averaged_revolutions = 1;
+  int steps = 0;  // time steps marched
   int steps_per_revolution = 0;
   double time_step_s = 0;
   int circulation_unconverged_steps = 0;  // steps whose circulation iteration hit the limit

@@ -97,6 +97,10 @@ struct UnsteadyOptions {
   int wake_revolutions = static_cast<int>(kWakeRevolutions.default_value);
   // March at most this many revolutions, >= 1.
   int max_revolutions = static_cast<int>(kMaxRevolutions.default_value);
+  // A march that ends at max_revolutions without becoming periodic returns
+  // the mean of its last average_revolutions revolutions (>= 1; at most the
+  // revolutions marched; 1: the last revolution).
+  int average_revolutions = static_cast<int>(kAverageRevolutions.default_value);
   // On the relative change of revolution-averaged loads, > 0.
   double periodic_tolerance = kPeriodicTolerance.default_value;
   // The march does not stop on periodicity before this many revolutions
@@ -117,7 +121,7 @@ struct UnsteadyOptions {
   // near_wake_angle) sit: false, at the root and tip span nodes; true, at
   // the nodes nearest the centroids of the trailed vorticity inboard and
   // outboard of the peak circulation (Betz; docs/unsteady_model.md, "Wake").
-  bool rollup_at_centroids = false;
+  bool rollup_at_centroids = kRollupAtCentroids.default_value != 0;
   // Wake age (reference-rotor azimuth, radians, > 0) over which the wake is
   // the full lattice of trailed and shed filaments; older wake is rolled up
   // into a tip and a root vortex per blade (docs/unsteady_model.md, "Wake").
