@@ -58,8 +58,6 @@ std::optional<ControlCharacter> FirstControlCharacter(std::string_view text) {
 namespace fs = std::filesystem;
 using rotortrim::v1::TrimRequest;
 
-constexpr const char* kBuiltinAirfoils[] = {"naca0012"};
-
 // Thrown inside the parser only; ParseCaseText turns it into a Status.
 struct CaseError {
   std::string message;
@@ -549,16 +547,15 @@ void Parser::ParseAirfoil(const yaml::Node& n, const std::string& path, v1::Airf
   std::string lower = s;
   std::transform(lower.begin(), lower.end(), lower.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  for (const char* known : kBuiltinAirfoils) {
+  // A builtin's name in any case; another name is refused by its rule
+  // (core::ValidateRotorGeometry).
+  for (std::string_view known : core::kBuiltinAirfoils) {
     if (lower == known) {
-      airfoil->set_builtin(known);
+      airfoil->set_builtin(std::string(known));
       return;
     }
   }
-  Fail(n, path,
-       absl::StrCat("unknown builtin airfoil '", s,
-                    "' (known: ", absl::StrJoin(kBuiltinAirfoils, ", "),
-                    "; a C81 file needs a '/' or a .c81 extension)"));
+  airfoil->set_builtin(s);
 }
 
 void Parser::ParseRotor(const yaml::Node& n, const std::string& path, v1::Rotor* rotor) {

@@ -50,7 +50,18 @@ std::optional<GeometryError> CheckTable(const GivenRadialTable& t, Member member
 
 std::optional<GeometryError> CheckAirfoil(const GivenAirfoil& a, Member member, int row) {
   switch (a.kind) {
-    case GivenAirfoil::Kind::kBuiltin:
+    case GivenAirfoil::Kind::kBuiltin: {
+      if (a.name.empty()) break;
+      std::string known;
+      for (std::string_view name : kBuiltinAirfoils) {
+        if (a.name == name) return std::nullopt;
+        absl::StrAppend(&known, known.empty() ? "" : ", ",
+                        absl::string_view(name.data(), name.size()));
+      }
+      return Error(GeometryRule::kAirfoilBuiltin, member, row, Field::kNone,
+                   absl::StrCat("unknown builtin airfoil '", a.name, "' (known: ", known,
+                                "; or a C81 file: a path with a '/' or a .c81 extension)"));
+    }
     case GivenAirfoil::Kind::kC81:
       if (!a.name.empty()) return std::nullopt;
       break;

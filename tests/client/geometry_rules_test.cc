@@ -136,6 +136,14 @@ const std::vector<Row>& Rows() {
        [](v1::TrimRequest* r) { Rotor(r)->clear_airfoil(); },
        "case.rotors[0].airfoil: missing: give a builtin airfoil's name, a C81 file or "
        "{lift_slope, cd0}"},
+      {GeometryRule::kAirfoilBuiltin,
+       {{11, "    airfoil: NACA2412"}},
+       "11: rotors[0].airfoil: unknown builtin airfoil 'NACA2412' (known: naca0012; or a C81 "
+       "file: a path with a '/' or a .c81 extension)",
+       false,
+       [](v1::TrimRequest* r) { Rotor(r)->mutable_airfoil()->set_builtin("NACA2412"); },
+       "case.rotors[0].airfoil: unknown builtin airfoil 'NACA2412' (known: naca0012; or a C81 "
+       "file: a path with a '/' or a .c81 extension)"},
       {GeometryRule::kLiftSlope,
        {{11, "    airfoil: {lift_slope: -5.7}"}},
        "11: rotors[0].airfoil.lift_slope: must be > 0, got -5.7",

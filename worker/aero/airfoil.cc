@@ -17,6 +17,7 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
+#include "core/rotor_geometry.h"
 #include "worker/aero/builtin_airfoils.h"
 
 namespace rotortrim::aero {
@@ -675,7 +676,8 @@ Airfoil::Coeffs C81Airfoil::At(double alpha_rad, double mach) const {
 }
 
 const std::vector<std::string>& BuiltinAirfoilNames() {
-  static const std::vector<std::string>* const names = new std::vector<std::string>{"naca0012"};
+  static const std::vector<std::string>* const names = new std::vector<std::string>(
+      std::begin(core::kBuiltinAirfoils), std::end(core::kBuiltinAirfoils));
   return *names;
 }
 

@@ -11,9 +11,14 @@
 
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace rotortrim::core {
+
+// The airfoil tables built into the models, by name (docs/case_file.md,
+// "Airfoils").
+inline constexpr std::string_view kBuiltinAirfoils[] = {"naca0012"};
 
 struct GivenRadialTable {
   std::vector<double> r_over_r;
@@ -57,8 +62,9 @@ enum class GeometryRule {
   kTableTwist,  // each twist finite
   kTwistValue,  // finite
   kAirfoilMissing,
-  kLiftSlope,  // > 0
-  kCd0,        // >= 0
+  kAirfoilBuiltin,  // a builtin airfoil is one of kBuiltinAirfoils
+  kLiftSlope,       // > 0
+  kCd0,             // >= 0
   kStationRadius,
   kStationIncreasing,
   kHubCount,  // 3 values
