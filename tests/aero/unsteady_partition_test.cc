@@ -1,10 +1,12 @@
 // Unsteady model: identical results for 1, 2 and 3 ranks (threads), prompt
 // cancellation agreed across ranks, periodic convergence in forward flight,
-// option validation.
+// wake nodes moving with their own velocity, option validation.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <numbers>
 #include <thread>
@@ -154,6 +156,58 @@ TEST(UnsteadyPartition, ForwardFlightBecomesPeriodic) {
   ASSERT_EQ(r->rotors[0].blades.size(), 2u);
   EXPECT_EQ(static_cast<int>(r->rotors[0].blades[0].loads.size()), r->steps_per_revolution);
   EXPECT_EQ(r->steps_per_revolution, 18);
+}
+
+// Every wake node moves with the velocity at its own position: a second
+// rotor 1000 R to starboard (its induced velocity at the first rotor is of
+// order 1e-6 of the first rotor's own: the wake moves by about 1e-6 R)
+// leaves the first rotor's loads and its rolled-up wake where they are
+// alone (bound 1e-4 R; a node moved with another node's velocity is off by
+// a large part of R). Forward flight, 6 revolutions of a
+// coarse closed wake, both runs marching the same number of revolutions.
+TEST(UnsteadyPartition, WakeNodesMoveWithTheVelocityAtTheirOwnPosition) {
+  const CaseSpec alone = testing::Paper521Case(0.2);
+  CaseSpec pair = alone;
+  RotorSpec far = alone.rotors[0];
+  far.name = "far";
+  far.hub_m = {1000.0 * far.radius_m, 0.0, 0.0};
+  pair.rotors.push_back(far);
+  UnsteadyOptions o = Coarse();
+  o.wake_revolutions = 3;
+  o.max_revolutions = o.min_revolutions = 6;
+  o.periodic_tolerance = 1e-12;  // march all 6 revolutions in both runs
+  const RotorControls u = Controls(Deg(4), Deg(6), 0.0, Deg(-2));
+  const absl::StatusOr<UnsteadyResult> a = EvaluateUnsteady(alone, {u}, o);
+  const absl::StatusOr<UnsteadyResult> b = EvaluateUnsteady(pair, {u, u}, o);
+  ASSERT_TRUE(a.ok()) << a.status();
+  ASSERT_TRUE(b.ok()) << b.status();
+  ASSERT_EQ(a->revolutions, b->revolutions);
+  const UnsteadyRotorResult& ra = a->rotors[0];
+  const UnsteadyRotorResult& rb = b->rotors[0];
+  EXPECT_NEAR(rb.thrust_coefficient, ra.thrust_coefficient, 1e-6 * ra.thrust_coefficient);
+  EXPECT_NEAR(rb.loads.cmx, ra.loads.cmx, 1e-6 * ra.thrust_coefficient);
+  EXPECT_NEAR(rb.loads.cmz, ra.loads.cmz, 1e-6 * ra.thrust_coefficient);
+  // The wake: every node, the rolled-up rows' root and tip vortices included.
+  ASSERT_EQ(ra.wake.size(), rb.wake.size());
+  double worst = 0;
+  for (std::size_t k = 0; k < ra.wake.size(); ++k) {
+    const UnsteadyBladeWake& wa = ra.wake[k];
+    const UnsteadyBladeWake& wb = rb.wake[k];
+    ASSERT_EQ(wa.rows, wb.rows);
+    ASSERT_GT(wa.rows, wa.sheet_rows);
+    for (int row = 0; row < wa.rows; ++row) {
+      for (int node = 0; node < wa.nodes; ++node) {
+        if (row >= wa.sheet_rows && node != 0 && node != wa.nodes - 1) continue;
+        for (int axis = 0; axis < 3; ++axis) {
+          const std::size_t i = 3 * (static_cast<std::size_t>(row) * wa.nodes + node) + axis;
+          worst = std::max(worst, std::abs(wa.xyz_m[i] - wb.xyz_m[i]));
+        }
+      }
+    }
+  }
+  std::printf("far rotor: C_T %.8f alone, %.8f with it; wake moved at most %.2e R\n",
+              ra.thrust_coefficient, rb.thrust_coefficient, worst / alone.rotors[0].radius_m);
+  EXPECT_LT(worst, 1e-4 * alone.rotors[0].radius_m);
 }
 
 TEST(UnsteadyPartition, InvalidOptionsNameTheField) {

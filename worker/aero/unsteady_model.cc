@@ -895,8 +895,8 @@ absl::StatusOr<UnsteadyResult> Solver::Run() {
     double* bx = buffer_.data();
     double* by = bx + nt;
     double* bz = by + nt;
-    AddInducedVelocity(old_, o_.core, px_.data(), py_.data(), pz_.data(), begin, end, bx, by, bz);
-    AddInducedVelocity(ring0_, o_.core, px_.data(), py_.data(), pz_.data(), begin, end, bx, by, bz);
+    AddInducedVelocity(old_, o_.core, tx_.data(), ty_.data(), tz_.data(), begin, end, bx, by, bz);
+    AddInducedVelocity(ring0_, o_.core, tx_.data(), ty_.data(), tz_.data(), begin, end, bx, by, bz);
     buffer_[3 * static_cast<std::size_t>(nt)] = (cancelled_ && cancelled_()) ? 1.0 : 0.0;
     if (part_.sum) part_.sum(buffer_.data(), static_cast<int>(buffer_.size()));
     if (buffer_[3 * static_cast<std::size_t>(nt)] > 0.0) {
