@@ -26,12 +26,8 @@ targets: {CFY: 0.00459}      # measured C_T at 8 deg
 tolerance: {force: 1.0e-6}
 layers:
   - {model: actuator, inflow: bemt, radial: 40, azimuthal: 72}
-  # The truncated 3-revolution wake of the model's revision 2 (far_wake:
-  # false, rollup_at_centroids: false; not the closed default wake, whose
-  # hover march is not periodic and whose means carry ~0.3% noise on C_T,
-  # docs/validation.md section 9.1). Its starting transient needs 16
-  # revolutions to become periodic to 1e-4; tolerance 10x the periodicity noise.
-  - {model: unsteady, dpsi: 10, span_panels: 20, wake_revolutions: 3, max_revolutions: 16,
-     far_wake: false, rollup_at_centroids: false, average_revolutions: 1,
-     periodic_tolerance: 1.0e-4, core: vatistas, jacobian: broyden, max_iterations: 12,
-     tolerance: {force: 1.0e-5}}
+  # The unsteady model at its defaults: the hover march is not periodic, and
+  # its loads are means of 12 revolutions with a standard error of about
+  # 0.2% of C_T (docs/validation.md section 9.1); tolerance about 5x that.
+  - {model: unsteady, jacobian: broyden, max_iterations: 12,
+     tolerance: {force: 5.0e-5}}

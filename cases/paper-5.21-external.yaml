@@ -43,4 +43,4 @@ layers:
     deadline: 3600           # s per evaluation (default for external solvers: 1 day)
     jacobian: broyden
     max_iterations: 12
-    tolerance: {force: 5.0e-5, moment: 2.0e-5}
+    tolerance: {force: 1.0e-5, moment: 5.0e-6}

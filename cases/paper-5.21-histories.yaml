@@ -36,4 +36,4 @@ layers:
   - {model: actuator, inflow: pitt-peters, tip_loss: prandtl, radial: 40, azimuthal: 72,
      jacobian_step: 0.1, max_iterations: 20, sectional_loads: true}
   - {model: unsteady, jacobian: broyden, max_iterations: 12,
-     tolerance: {force: 5.0e-5, moment: 2.0e-5}, histories: true}
+     tolerance: {force: 1.0e-5, moment: 5.0e-6}, histories: true}

@@ -44,11 +44,11 @@ layers:
   - {model: actuator, inflow: pitt-peters, tip_loss: prandtl, radial: 40, azimuthal: 72,
      jacobian_step: 0.1, max_iterations: 20}
   # Layer 2: the unsteady free-vortex-wake model at its documented defaults
-  # (docs/unsteady_model.md: the closed wake, the mean of revolutions 13-24),
-  # Broyden-updated Jacobian (docs/architecture.md). Its tolerance is 50x
-  # (force) and 200x (moment) looser than layer 1's: the closed wake's march
-  # is not periodic, and its 12-revolution means carry noise of up to 3e-5 on
-  # C_FY and 1.5e-5 on the moments (docs/validation.md section 9.2), which a
-  # tighter tolerance cannot resolve.
+  # (docs/unsteady_model.md), Broyden-updated Jacobian (docs/architecture.md).
+  # Its tolerance is 10x (force) and 50x (moment) looser than layer 1's: the
+  # time march stops when the revolution-averaged loads change by < 1e-4 of
+  # |C_F|, and its loads carry noise of that order (about 1e-6 on C_FY and
+  # 4e-7 on the moments, docs/validation.md section 9.2), which a tighter
+  # tolerance cannot resolve.
   - {model: unsteady, jacobian: broyden, max_iterations: 12,
-     tolerance: {force: 5.0e-5, moment: 2.0e-5}}
+     tolerance: {force: 1.0e-5, moment: 5.0e-6}}

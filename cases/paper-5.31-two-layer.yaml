@@ -51,12 +51,9 @@ tolerance: {force: 1.0e-6, moment: 1.0e-7}
 layers:
   - {model: actuator, inflow: pitt-peters, tip_loss: prandtl, radial: 40, azimuthal: 72,
      jacobian_step: 0.1, max_iterations: 20}
-  # Layer 2: the unsteady model with the truncated 3-revolution wake of its
-  # revision 2 (far_wake: false, rollup_at_centroids: false; not the closed
-  # default wake, docs/unsteady_model.md), which the Jacobian-policy counts
-  # of docs/validation.md section 9.3 were measured with; its march becomes
-  # periodic, so its tolerance is 10x the periodicity noise.
-  - {model: unsteady, dpsi: 10, span_panels: 20, wake_revolutions: 3, max_revolutions: 8,
-     far_wake: false, rollup_at_centroids: false, average_revolutions: 1,
-     periodic_tolerance: 1.0e-4, core: vatistas, jacobian: broyden, max_iterations: 12,
-     tolerance: {force: 1.0e-5, moment: 1.0e-6}}
+  # Layer 2: the unsteady free-vortex-wake model at its defaults
+  # (docs/unsteady_model.md). Its march becomes periodic to 1e-4 of |C_F|;
+  # its tolerance is about 10x the noise that leaves (as
+  # cases/paper-5.21-two-layer.yaml).
+  - {model: unsteady, jacobian: broyden, max_iterations: 12,
+     tolerance: {force: 1.0e-5, moment: 5.0e-6}}

@@ -187,9 +187,11 @@ absl::StatusOr<aero::UnsteadyOptions> UnsteadyOptionsFromProto(const v1::Layer& 
   if (u.periodic_tolerance() > 0) o.periodic_tolerance = u.periodic_tolerance();
   if (u.core() == "lamb_oseen") o.core = aero::VortexCore::kLambOseen;
   if (u.core_radius_chords() > 0) o.core_radius_chords = u.core_radius_chords();
-  if (u.far_wake_revolutions() > 0) o.far_wake_revolutions = u.far_wake_revolutions();
-  if (u.truncated_wake()) o.far_wake_revolutions = 0;
-  o.rollup_at_centroids = !u.rollup_at_root_and_tip();
+  // The far wake's turns when it is on (0 in the typed options: no far wake).
+  o.far_wake_revolutions = !u.far_wake()                  ? 0.0
+                           : u.far_wake_revolutions() > 0 ? u.far_wake_revolutions()
+                                                          : core::kFarWakeRevolutions.default_value;
+  o.rollup_at_centroids = u.centroid_rollup();
   if (u.average_revolutions() > 0) o.average_revolutions = u.average_revolutions();
   if (u.cosine_span_spacing()) o.span_spacing = aero::SpanSpacing::kCosine;
   return o;

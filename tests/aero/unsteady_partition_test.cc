@@ -164,7 +164,7 @@ TEST(UnsteadyPartition, ForwardFlightBecomesPeriodic) {
 // leaves the first rotor's loads and its rolled-up wake where they are
 // alone (bound 1e-4 R; a node moved with another node's velocity is off by
 // a large part of R). Forward flight, 6 revolutions of a
-// coarse closed wake, both runs marching the same number of revolutions.
+// coarse truncated wake, both runs marching the same number of revolutions.
 TEST(UnsteadyPartition, WakeNodesMoveWithTheVelocityAtTheirOwnPosition) {
   const CaseSpec alone = testing::Paper521Case(0.2);
   CaseSpec pair = alone;
@@ -214,11 +214,12 @@ TEST(UnsteadyPartition, InvalidOptionsNameTheField) {
   UnsteadyOptions o;
   EXPECT_TRUE(ValidateUnsteadyOptions(o).ok());
   EXPECT_EQ(o.span_panels, 20);
-  EXPECT_EQ(o.wake_revolutions, 4);
+  EXPECT_EQ(o.wake_revolutions, 8);
   EXPECT_EQ(o.max_revolutions, 24);
   EXPECT_EQ(o.average_revolutions, 12);
-  EXPECT_EQ(o.far_wake_revolutions, 20);
-  EXPECT_TRUE(o.rollup_at_centroids);
+  EXPECT_EQ(o.far_wake_revolutions, 0);  // truncated, root/tip roll-up
+  EXPECT_FALSE(o.rollup_at_centroids);
+  EXPECT_DOUBLE_EQ(o.core_radius_chords, 0.2);
   EXPECT_DOUBLE_EQ(o.dpsi, Deg(10));
   EXPECT_EQ(o.periodic_tolerance, 1e-4);
   EXPECT_EQ(o.core, VortexCore::kVatistas);

@@ -605,16 +605,21 @@ TEST(UnsteadyOptionsFromProto, ZeroMeansTheDocumentedDefault) {
   const aero::UnsteadyOptions d;
   EXPECT_DOUBLE_EQ(o->dpsi, 10 * kDeg);
   EXPECT_EQ(o->span_panels, 20);
-  EXPECT_EQ(o->wake_revolutions, 4);
+  EXPECT_EQ(o->wake_revolutions, 8);
   EXPECT_EQ(o->max_revolutions, 24);
   EXPECT_EQ(o->average_revolutions, 12);
   EXPECT_DOUBLE_EQ(o->periodic_tolerance, 1e-4);
   EXPECT_EQ(o->core, aero::VortexCore::kVatistas);
   EXPECT_DOUBLE_EQ(o->core_radius_chords, d.core_radius_chords);
   EXPECT_EQ(o->span_spacing, aero::SpanSpacing::kUniform);
-  // The closed wake by default.
+  // The truncated wake with root/tip roll-up by default.
+  EXPECT_DOUBLE_EQ(o->far_wake_revolutions, 0);
+  EXPECT_FALSE(o->rollup_at_centroids);
+  // The far wake on: its default turns, or the given ones.
+  l.mutable_unsteady()->set_far_wake(true);
+  o = UnsteadyOptionsFromProto(l, "layers[1]");
+  ASSERT_TRUE(o.ok()) << o.status();
   EXPECT_DOUBLE_EQ(o->far_wake_revolutions, 20);
-  EXPECT_TRUE(o->rollup_at_centroids);
   l.mutable_unsteady()->set_dpsi_deg(5);
   l.mutable_unsteady()->set_core("lamb_oseen");
   l.mutable_unsteady()->set_cosine_span_spacing(true);
@@ -627,13 +632,13 @@ TEST(UnsteadyOptionsFromProto, ZeroMeansTheDocumentedDefault) {
   EXPECT_EQ(o->span_spacing, aero::SpanSpacing::kCosine);
   EXPECT_DOUBLE_EQ(o->far_wake_revolutions, 5);
   EXPECT_EQ(o->average_revolutions, 3);
-  // The truncated wake with root/tip roll-up (the wire holds the negations).
-  l.mutable_unsteady()->set_truncated_wake(true);
-  l.mutable_unsteady()->set_rollup_at_root_and_tip(true);
+  // Centroid roll-up; the far wake off again ends the wake whatever its turns.
+  l.mutable_unsteady()->set_centroid_rollup(true);
+  l.mutable_unsteady()->set_far_wake(false);
   o = UnsteadyOptionsFromProto(l, "layers[1]");
   ASSERT_TRUE(o.ok()) << o.status();
   EXPECT_DOUBLE_EQ(o->far_wake_revolutions, 0);
-  EXPECT_FALSE(o->rollup_at_centroids);
+  EXPECT_TRUE(o->rollup_at_centroids);
 }
 
 TEST(WithModelDefaults, WritesOutDefaultsSoEqualSettingsLookEqual) {
@@ -650,12 +655,12 @@ TEST(WithModelDefaults, WritesOutDefaultsSoEqualSettingsLookEqual) {
   const v1::UnsteadySettings& u = out.layers(1).unsteady();
   EXPECT_DOUBLE_EQ(u.dpsi_deg(), 10);
   EXPECT_EQ(u.span_panels(), 20);
-  EXPECT_EQ(u.wake_revolutions(), 4);
+  EXPECT_EQ(u.wake_revolutions(), 8);
   EXPECT_EQ(u.max_revolutions(), 24);
   EXPECT_EQ(u.average_revolutions(), 12);
   EXPECT_DOUBLE_EQ(u.far_wake_revolutions(), 20);
-  EXPECT_FALSE(u.truncated_wake());          // far_wake: true
-  EXPECT_FALSE(u.rollup_at_root_and_tip());  // rollup_at_centroids: true
+  EXPECT_FALSE(u.far_wake());
+  EXPECT_FALSE(u.centroid_rollup());
   EXPECT_DOUBLE_EQ(u.periodic_tolerance(), 1e-4);
   EXPECT_EQ(u.core(), "vatistas");
   // Spelling the defaults out gives the same request.

@@ -698,9 +698,8 @@ TEST_F(ServiceTest, ATlsTrimdServesClientsAndWorkersThatTrustItsCertificate) {
 // free-wake layer with a Broyden-updated Jacobian, through trimd and two
 // mpirun workers of two ranks each.
 // kForwardCase with a second, coarse unsteady layer (Broyden Jacobian, blade
-// load histories returned; the truncated wake with root/tip roll-up, whose
-// coarse march becomes periodic: the closed default wake's does not, and its
-// noisy means would not reach these tolerances).
+// load histories returned; the truncated wake with root/tip roll-up, the
+// defaults, spelled out: its coarse march becomes periodic).
 std::string TwoLayerCase() {
   std::string text = kForwardCase;
   const std::string layer1 =

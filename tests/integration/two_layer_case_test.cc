@@ -101,13 +101,12 @@ TEST(PaperTwoLayerCase, LayerTwoConvergesInTwoNewtonIterations) {
   // The paper: 1-2 Newton iterations after layer 1. Measured: 2 (9 evaluations).
   EXPECT_LE(l2.iterations, 2);
   EXPECT_LE(l2.evaluations, 9);
-  // docs/validation.md 9.2 (the closed default wake): theta0 8.387, theta1c
-  // 0.741, theta1s -5.627 deg. The loads are 12-revolution means whose noise
-  // puts the answer within about 0.04 deg of the root; the evaluations are
+  // Unsteady revision 4 (truncated 8-revolution wake, root/tip roll-up):
+  // theta0 8.226, theta1c 1.114, theta1s -5.223 deg; the evaluations are
   // deterministic, so the answer is reproducible to far better than 0.01 deg.
-  EXPECT_NEAR(l2.x[0] * kRadToDeg, 8.387, 0.01);
-  EXPECT_NEAR(l2.x[1] * kRadToDeg, 0.741, 0.01);
-  EXPECT_NEAR(l2.x[2] * kRadToDeg, -5.627, 0.01);
+  EXPECT_NEAR(l2.x[0] * kRadToDeg, 8.226, 0.01);
+  EXPECT_NEAR(l2.x[1] * kRadToDeg, 1.114, 0.01);
+  EXPECT_NEAR(l2.x[2] * kRadToDeg, -5.223, 0.01);
   // Layer 1 (static Pitt-Peters inflow with Prandtl's tip loss, lift and
   // momentum; radial-flow drag): 8.925, 1.228, -5.849 deg.
   EXPECT_NEAR(l1.x[0] * kRadToDeg, 8.925, 0.01);
@@ -129,11 +128,8 @@ Trimmed TrimAndReport(const std::string& jacobian) {
 
 // broyden on 5.21 (N = 3): its first Jacobian lies on the staircase to the
 // step layer 1's Jacobian predicts. The goal is N + 2 evaluations,
-// one step landing inside the tolerances: with the closed default wake and
-// its tolerance above the 12-revolution means' noise (force 5e-5, moment
-// 2e-5) the step lands at 0.28 tolerances, 5 evaluations (docs/validation.md
-// 9.2 and 9.3; at unsteady revision 2, the truncated wake and tolerances of
-// 1e-5 / 1e-6, it landed at 1.41 and took N + 3 = 6).
+// one step landing inside the tolerances: measured 5 at unsteady revision 4
+// (docs/validation.md 9.2 and 9.3).
 TEST(PaperTwoLayerCase, BroydenSpendsNPlusTwoLayerTwoEvaluations) {
   const Trimmed b = TrimAndReport("broyden");
   ASSERT_TRUE(b.summary.converged) << b.summary.message;
@@ -143,8 +139,8 @@ TEST(PaperTwoLayerCase, BroydenSpendsNPlusTwoLayerTwoEvaluations) {
   EXPECT_EQ(l2.jacobian_evaluations, 3);
   ASSERT_FALSE(l2.history.empty());
   EXPECT_EQ(l2.history[0].jacobian_source, trim::JacobianSource::kPathSimplex);
-  EXPECT_NEAR(l2.x[0] * kRadToDeg, 8.415, 0.01);
-  EXPECT_NEAR(l2.x[2] * kRadToDeg, -5.645, 0.01);
+  EXPECT_NEAR(l2.x[0] * kRadToDeg, 8.232, 0.01);
+  EXPECT_NEAR(l2.x[2] * kRadToDeg, -5.234, 0.01);
 }
 
 // Trims the shipped case `file` as it is (layer 2 broyden) and checks the
@@ -169,43 +165,40 @@ void ExpectBroydenCount(const std::string& file, int extra,
 
 // The same goal on the tilt rotor (cases/paper-5.31-two-layer.yaml: shaft,
 // theta0 and theta1c linked across the two rotors, N = 3), whose staircase
-// takes the controls largest predicted move first: measured one step landing
-// at 0.39 tolerances, 5 = N + 2 evaluations (docs/validation.md 9.3).
+// takes the controls largest predicted move first: measured one step,
+// 5 = N + 2 evaluations (docs/validation.md 9.3).
 TEST(TiltRotorTwoLayerCase, BroydenSpendsNPlusTwoLayerTwoEvaluations) {
-  ExpectBroydenCount("paper-5.31-two-layer.yaml", 2, {33.183, 12.549, 2.129});
+  ExpectBroydenCount("paper-5.31-two-layer.yaml", 2, {33.183, 12.662, 1.827});
 }
 
 // The same goal on the coaxial rotor (cases/paper-5.32-two-layer.yaml: one
 // shaft angle for both rotors, each rotor's collective and cyclic, the lower
-// theta1s frozen; N = 6): the first step lands at 1.56 tolerances with the
-// standard-form tip loss of layer 1 (0.95 with the lift-only tip loss of
-// actuator revision 1, unsteady revision 1), so a second, Broyden-updated
-// step is needed: 9 = N + 3 evaluations (docs/validation.md 9.3; the goal
-// N + 2 is not met on this case).
+// theta1s frozen; N = 6; layer 2 with a 4-revolution wake): the first step
+// does not land inside the tolerances, so a second, Broyden-updated step is
+// needed: 9 = N + 3 evaluations (docs/validation.md 9.3; the goal N + 2 is
+// not met on this case).
 // Controls: shaft, upper theta0 / theta1c / theta1s, lower theta0 / theta1c.
 TEST(CoaxialTwoLayerCase, BroydenSpendsNPlusThreeLayerTwoEvaluations) {
-  ExpectBroydenCount("paper-5.32-two-layer.yaml", 3, {5.259, 11.879, 2.624, -4.607, 12.142, 2.853});
+  ExpectBroydenCount("paper-5.32-two-layer.yaml", 3, {5.568, 12.720, 4.284, -4.112, 13.631, 4.665});
 }
 
 // The previous layer's Jacobian, Broyden-updated (the paper's plain mixed
-// Jacobian does not converge): measured 3 layer-2 evaluations, none of them
-// forward differences, one at a time (2 steps; 5 and 4 steps at unsteady
-// revision 2's truncated wake and tighter tolerance).
+// Jacobian does not converge): measured 4 layer-2 evaluations, none of them
+// forward differences, one at a time (3 steps).
 TEST(PaperTwoLayerCase, LowerLayerJacobianSpendsNPlusTwoLayerTwoEvaluations) {
   const Trimmed t = TrimAndReport("lower-layer");
   ASSERT_TRUE(t.summary.converged) << t.summary.message;
   const trim::NewtonSummary& l2 = t.summary.layers[1].newton;
   EXPECT_LE(l2.evaluations, 5);
   EXPECT_EQ(l2.jacobian_evaluations, 0);
-  EXPECT_NEAR(l2.x[0] * kRadToDeg, 8.437, 0.01);
-  EXPECT_NEAR(l2.x[2] * kRadToDeg, -5.679, 0.01);
+  EXPECT_NEAR(l2.x[0] * kRadToDeg, 8.230, 0.01);
+  EXPECT_NEAR(l2.x[2] * kRadToDeg, -5.231, 0.01);
 }
 
 // Hover, trimmed to the measured C_T of 0.00459 at 8 deg: the collective each
-// layer needs is its error as pitch. The case pins the truncated 3-revolution
-// wake of unsteady revision 2 (far_wake: false, rollup_at_centroids: false).
-// Measured: layer 1 (BEMT, which overpredicts thrust by ~30%) 6.59 deg,
-// layer 2 (free wake, periodic in revolution 16) 8.24 deg.
+// layer needs is its error as pitch. Measured: layer 1 (BEMT, which
+// overpredicts thrust by ~30%) 6.59 deg, layer 2 (free wake at its
+// defaults, 12-revolution means) 7.97 deg.
 TEST(CaradonnaTungTwoLayerCase, FreeWakeNeedsTheMeasuredCollective) {
   const Trimmed t = TrimShipped("", "caradonna-tung-hover-two-layer.yaml");
   ASSERT_TRUE(t.summary.converged) << t.summary.message;

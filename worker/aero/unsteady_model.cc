@@ -980,32 +980,11 @@ absl::StatusOr<UnsteadyResult> Solver::Run() {
         std::max(o_.wake_revolutions, o_.average_revolutions)) {
       rev_rotors.erase(rev_rotors.begin());
     }
-    // Periodicity (docs/unsteady_model.md): the smallest period P of
-    // 1..wake_revolutions revolutions such that each of the last P
-    // revolution averages matches the one P revolutions earlier.
-    const double scale =
-        std::max(std::sqrt(total[0] * total[0] + total[1] * total[1] + total[2] * total[2]), 1e-6);
-    auto change_over = [&](int period) {
-      double change = 0;
-      for (int j = 0; j < period; ++j) {
-        const auto a = result.revolution_totals[rev - 1 - j].AsArray();
-        const auto b = result.revolution_totals[rev - 1 - j - period].AsArray();
-        for (int q = 0; q < 6; ++q) change = std::max(change, std::abs(a[q] - b[q]));
-      }
-      return change / scale;
-    };
-    result.last_change = rev >= 2 ? change_over(1) : std::numeric_limits<double>::infinity();
-    result.periodic = false;
-    result.period_revolutions = 0;
-    for (int period = 1; period <= o_.wake_revolutions && 2 * period <= rev; ++period) {
-      const double change = period == 1 ? result.last_change : change_over(period);
-      if (change <= o_.periodic_tolerance) {
-        result.periodic = true;
-        result.period_revolutions = period;
-        result.last_change = change;
-        break;
-      }
-    }
+    const Periodicity p =
+        DetectPeriod(result.revolution_totals, o_.wake_revolutions, o_.periodic_tolerance);
+    result.periodic = p.period > 0;
+    result.period_revolutions = p.period;
+    result.last_change = p.change;
     result.averaged_revolutions = 1;
     if (result.period_revolutions > 1) {
       AverageOverRevolutions(rev_rotors, result.period_revolutions, &result);
@@ -1050,6 +1029,35 @@ absl::StatusOr<UnsteadyResult> Solver::Run() {
 }
 
 }  // namespace
+
+Periodicity DetectPeriod(const std::vector<Coefficients>& totals, int max_period,
+                         double tolerance) {
+  const int rev = static_cast<int>(totals.size());
+  Periodicity out;
+  if (rev < 2) return out;
+  const Coefficients& last = totals.back();
+  const double scale =
+      std::max(std::sqrt(last.cfx * last.cfx + last.cfy * last.cfy + last.cfz * last.cfz), 1e-6);
+  auto change_over = [&](int period) {
+    double change = 0;
+    for (int j = 0; j < period; ++j) {
+      const auto a = totals[rev - 1 - j].AsArray();
+      const auto b = totals[rev - 1 - j - period].AsArray();
+      for (int q = 0; q < 6; ++q) change = std::max(change, std::abs(a[q] - b[q]));
+    }
+    return change / scale;
+  };
+  out.change = change_over(1);
+  for (int period = 1; period <= max_period && 2 * period <= rev; ++period) {
+    const double change = period == 1 ? out.change : change_over(period);
+    if (change <= tolerance) {
+      out.period = period;
+      out.change = change;
+      break;
+    }
+  }
+  return out;
+}
 
 absl::Status ValidateUnsteadyOptions(const UnsteadyOptions& o) {
   const double pi = std::numbers::pi;

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <functional>
+#include <limits>
 #include <numbers>
 #include <vector>
 
@@ -92,6 +93,19 @@ struct UnsteadyResult {
   std::vector<Coefficients> revolution_totals;
   std::vector<int> revolution_unconverged_steps;
 };
+
+// Periodicity of a march from its revolution-averaged totals, oldest first
+// (docs/unsteady_model.md, "Periodicity"): the smallest period P in
+// 1..max_period with 2 P <= totals.size() such that each of the last P
+// totals matches the one P revolutions earlier within `tolerance` (the
+// largest change of the six coefficients over the force scale |C_F| of the
+// last total, at least 1e-6). period 0: none; change: over the period
+// found, else over one revolution (infinity with fewer than 2 totals).
+struct Periodicity {
+  int period = 0;
+  double change = std::numeric_limits<double>::infinity();
+};
+Periodicity DetectPeriod(const std::vector<Coefficients>& totals, int max_period, double tolerance);
 
 // OK or InvalidArgument naming the field, e.g.
 // "unsteady.span_panels must be >= 1 (got 0)".

@@ -335,21 +335,19 @@ inline constexpr LayerSetting kWakeRevolutions{.key = "wake_revolutions",
                                                .unit = "rev",
                                                .lo = 1,
                                                .hi = 50,
-                                               .default_value = 4,
+                                               .default_value = 8,
                                                .doc = "free wake kept behind each blade"};
 inline constexpr LayerSetting kFarWake{
     .key = "far_wake",
-    .field = "unsteady.truncated_wake",
+    .field = "unsteady.far_wake",
     .kind = SettingKind::kBool,
     .role = SettingRole::kModel,
     .models = Only(Model::kUnsteady),
-    .default_value = 1,
-    .wire_negated = true,
+    .default_value = 0,
     .doc =
         "each blade's rolled-up root and tip vortex goes on beyond the free wake as prescribed "
-        "helices of `far_wake_revolutions` turns; `false` ends the wake there (the truncated "
-        "wake, which does not converge with wake length in hover; `docs/unsteady_model.md`, "
-        "\"Far wake\")"};
+        "helices of `far_wake_revolutions` turns; `false` ends the wake there (the far wake "
+        "makes the hover march unsteady; `docs/unsteady_model.md`, \"Far wake\")"};
 inline constexpr LayerSetting kFarWakeRevolutions{
     .key = "far_wake_revolutions",
     .field = "unsteady.far_wake_revolutions",
@@ -366,16 +364,16 @@ inline constexpr LayerSetting kFarWakeRevolutions{
         "`far_wake: false`)"};
 inline constexpr LayerSetting kRollupAtCentroids{
     .key = "rollup_at_centroids",
-    .field = "unsteady.rollup_at_root_and_tip",
+    .field = "unsteady.centroid_rollup",
     .kind = SettingKind::kBool,
     .role = SettingRole::kModel,
     .models = Only(Model::kUnsteady),
-    .default_value = 1,
-    .wire_negated = true,
+    .default_value = 0,
     .doc =
         "the rolled-up root and tip vortices start at the centroids of the trailed vorticity "
         "inboard and outboard of the peak circulation (Betz); `false` starts them at the root "
-        "and tip (`docs/unsteady_model.md`, \"Wake\")"};
+        "and tip (centroid roll-up makes the hover march unsteady; `docs/unsteady_model.md`, "
+        "\"Wake\")"};
 inline constexpr LayerSetting kMaxRevolutions{
     .key = "max_revolutions",
     .field = "unsteady.max_revolutions",

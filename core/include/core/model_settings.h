@@ -116,7 +116,8 @@ struct UnsteadyOptions {
   // beyond the wake_revolutions of free wake; 0 truncates the wake there.
   // Added once the wake has its full length, if its last revolution is
   // rolled up (near_wake_angle below 2 pi (wake_revolutions - 1)).
-  double far_wake_revolutions = kFarWakeRevolutions.default_value;
+  double far_wake_revolutions =
+      kFarWake.default_value != 0 ? kFarWakeRevolutions.default_value : 0.0;
   // Where the rolled-up root and tip vortices (wake older than
   // near_wake_angle) sit: false, at the root and tip span nodes; true, at
   // the nodes nearest the centroids of the trailed vorticity inboard and
