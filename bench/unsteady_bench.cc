@@ -13,9 +13,10 @@
 // span panels, time step: the resolution study of docs/validation.md): the model's loads (the
 // mean of the last `average_revolutions` when not periodic) and the mean of the last `avg`
 // revolutions (default and model option average_revolutions) with its standard error. Keys: ranks,
-// theta0, theta1c, theta1s, shaft (deg), dpsi (deg), panels, spacing (uniform|cosine), wake,
-// far (revolutions), betz (0|1), maxrev, minrev, tol, core (vatistas|lamb_oseen), near (deg),
-// rc, rcr, free, delta, relax, ctol, maxit, avg (study).
+// theta0, theta1c, theta1s, shaft (deg), speed (m/s, the case's flight speed), dpsi (deg),
+// panels, spacing (uniform|cosine), wake, far (revolutions), betz (0|1), maxrev, minrev, tol,
+// core (vatistas|lamb_oseen), near (deg), rc, rcr, owncore (0|1: panel_core_at_own_blade),
+// free, delta, relax, ctol, maxit, avg (study).
 #include <algorithm>
 #include <barrier>
 #include <chrono>
@@ -98,7 +99,7 @@ void PrintResult(const Run& r) {
 int Diagnose(int argc, char** argv) {
   const bool sweep = std::strcmp(argv[1], "sweep") == 0;
   const bool ct = std::strcmp(argv[2], "ct") == 0;
-  const CaseSpec c = ct ? cases::CaradonnaTungCase() : cases::Paper521Case();
+  CaseSpec c = ct ? cases::CaradonnaTungCase() : cases::Paper521Case();
   std::vector<RotorControls> u = ct ? std::vector<RotorControls>(1) : cases::Paper521Controls();
   const double d = std::numbers::pi / 180.0;
   if (ct) u[0].theta0 = 8.0 * d;
@@ -126,6 +127,8 @@ int Diagnose(int argc, char** argv) {
       u[0].theta1s = v * d;
     else if (k == "shaft")
       u[0].shaft = v * d;
+    else if (k == "speed")
+      c.flight.speed_m_s = v;
     else if (k == "dpsi")
       o.dpsi = v * d;
     else if (k == "panels")
@@ -146,6 +149,8 @@ int Diagnose(int argc, char** argv) {
       o.core_radius_chords = v;
     else if (k == "rcr")
       o.rollup_core_radius_chords = v;
+    else if (k == "owncore")
+      o.panel_core_at_own_blade = v != 0;
     else if (k == "free")
       o.free_wake_revolutions = v;
     else if (k == "far")

@@ -51,9 +51,9 @@ tolerance: {force: 1.0e-6, moment: 1.0e-7}
 layers:
   - {model: actuator, inflow: pitt-peters, tip_loss: prandtl, radial: 40, azimuthal: 72,
      jacobian_step: 0.1, max_iterations: 20}
-  # Layer 2: the unsteady free-vortex-wake model at its defaults
-  # (docs/unsteady_model.md). Its march becomes periodic to 1e-4 of |C_F|;
-  # its tolerance is about 10x the noise that leaves (as
-  # cases/paper-5.21-two-layer.yaml).
-  - {model: unsteady, jacobian: broyden, max_iterations: 12,
+  # Layer 2: the unsteady free-vortex-wake model at its defaults but for a
+  # 4-revolution wake (as cases/paper-5.32-two-layer.yaml; docs/unsteady_model.md).
+  # Its march becomes periodic to 1e-4 of |C_F|; its tolerance is about 10x
+  # the noise that leaves (as cases/paper-5.21-two-layer.yaml).
+  - {model: unsteady, wake_revolutions: 4, jacobian: broyden, max_iterations: 12,
      tolerance: {force: 1.0e-5, moment: 5.0e-6}}

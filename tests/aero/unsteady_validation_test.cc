@@ -21,32 +21,39 @@ using testing::Controls;
 using testing::Deg;
 
 // The hover march at the defaults (truncated wake of 8 revolutions, root/tip
-// roll-up, 20 panels, dpsi 10 deg, near-wake core 0.2 c) and with each
-// resolution doubled: the free wake to 16 revolutions (max_revolutions 32),
-// 40 span panels, dpsi 5 deg; each the mean of its last 12 revolutions (the
-// hover march is not periodic). The resolution study of docs/validation.md
-// section 9.1 (`unsteady_bench study ct`), computed once for the tests below.
+// roll-up, 20 panels, dpsi 10 deg, filament core 0.2 c, the panel core at the
+// blade's own collocation points) and with the free wake doubled to 16
+// revolutions (max_revolutions 32) and the span panels doubled to 40; and the
+// time step halved to 5 deg against dpsi 10 deg, both with a 4-revolution
+// wake (the dpsi / 2 march at 8 revolutions costs about 33 s, at 4
+// revolutions 12 s; its change is -0.05% and -0.02%). Each is the mean
+// of its last 12 revolutions (the hover march is not periodic). The
+// resolution study of docs/validation.md section 9.1 (`unsteady_bench study
+// ct`, `unsteady_bench study ct wake=4`), computed once for the tests below.
 struct HoverStudy {
-  absl::StatusOr<UnsteadyResult> defaults, wake, span, dpsi;
+  absl::StatusOr<UnsteadyResult> defaults, wake, span, short_wake, short_wake_dpsi;
 };
 const HoverStudy& CaradonnaTungStudy() {
   static const HoverStudy* const runs = [] {
     const CaseSpec c = testing::CaradonnaTungCase();
     const std::vector<RotorControls> u = {Controls(0, Deg(8))};
     const UnsteadyOptions o;
-    UnsteadyOptions wake = o, span = o, dpsi = o;
+    UnsteadyOptions wake = o, span = o, short_wake = o;
     wake.wake_revolutions *= 2;
     wake.max_revolutions += o.wake_revolutions;
     span.span_panels *= 2;
-    dpsi.dpsi /= 2;
+    short_wake.wake_revolutions = 4;
+    UnsteadyOptions short_wake_dpsi = short_wake;
+    short_wake_dpsi.dpsi /= 2;
     return new HoverStudy{EvaluateUnsteady(c, u, o), EvaluateUnsteady(c, u, wake),
-                          EvaluateUnsteady(c, u, span), EvaluateUnsteady(c, u, dpsi)};
+                          EvaluateUnsteady(c, u, span), EvaluateUnsteady(c, u, short_wake),
+                          EvaluateUnsteady(c, u, short_wake_dpsi)};
   }();
   return *runs;
 }
 
-// The defaults at 8 deg: C_T = 0.004613 (the study's first row,
-// docs/validation.md section 9.1), 0.5% above the measured 0.00459.
+// The defaults at 8 deg: C_T = 0.004490 (the study's first row,
+// docs/validation.md section 9.1), 2.2% below the measured 0.00459.
 // The measurement is printed, not asserted: the model is not fitted to it.
 // Asserted: the figure the docs give (within 1%), the march's wander over the
 // 12 averaged revolutions (standard deviation measured 0.8% of C_T;
@@ -72,7 +79,7 @@ TEST(UnsteadyValidation, CaradonnaTungHoverThrustAtDefaults) {
       rr.power_coefficient, res->revolutions, res->periodic ? 1 : 0, n,
       100.0 * std::sqrt(var) / mean);
   EXPECT_EQ(res->revolutions, defaults.max_revolutions);
-  EXPECT_NEAR(rr.thrust_coefficient, 0.004613, 0.01 * 0.004613);
+  EXPECT_NEAR(rr.thrust_coefficient, 0.004490, 0.01 * 0.004490);
   EXPECT_NEAR(res->total.cfy, mean, 1e-12);
   EXPECT_LT(std::sqrt(var), 0.03 * mean);
   EXPECT_GT(rr.power_coefficient, 0.0);
@@ -83,38 +90,56 @@ TEST(UnsteadyValidation, CaradonnaTungHoverThrustAtDefaults) {
   EXPECT_LE(res->circulation_unconverged_steps, res->steps / 50);
 }
 
-// The hover thrust converges with the wake length and the time step (the
-// coarse study in CI time; goal 1% per doubling): doubling the free wake
-// from 8 to 16 revolutions moves the 12-revolution mean of C_T by -0.56%,
-// halving dpsi to 5 deg by +0.11% (bounds 1%). Not with the span: 40 panels
-// move it by -15.6% (printed, not asserted; the near-wake core against the
-// panel width, docs/unsteady_model.md "Known limits"). A wake that stops
-// converging (as the far wake and centroid roll-up do in hover) fails here.
-TEST(UnsteadyValidation, HoverThrustConvergesWithWakeLengthAndTimeStep) {
+// The hover thrust converges with the wake length, the span panels and the
+// time step (the coarse study in CI time; goal 1% per doubling): doubling
+// the free wake from 8 to 16 revolutions moves the 12-revolution mean of C_T
+// by -0.56%, doubling the span panels to 40 by -0.59%, halving dpsi to 5 deg
+// (at a 4-revolution wake) by -0.02% (bounds 1%). A wake that stops
+// converging (as the far wake and centroid roll-up do in hover) or a blade
+// whose tip relief depends on the panel width (the filament core at its own
+// collocation points: -15.6%, docs/validation.md section 9.1) fails here.
+TEST(UnsteadyValidation, HoverThrustConvergesWithWakeLengthSpanAndTimeStep) {
   const HoverStudy& h = CaradonnaTungStudy();
-  for (const auto* r : {&h.defaults, &h.wake, &h.span, &h.dpsi})
+  for (const auto* r : {&h.defaults, &h.wake, &h.span, &h.short_wake, &h.short_wake_dpsi})
     ASSERT_TRUE(r->ok()) << r->status();
   const double ct = h.defaults->rotors[0].thrust_coefficient;
   const double wake = h.wake->rotors[0].thrust_coefficient / ct - 1.0;
   const double span = h.span->rotors[0].thrust_coefficient / ct - 1.0;
-  const double dpsi = h.dpsi->rotors[0].thrust_coefficient / ct - 1.0;
-  std::printf("hover C_T %.5f; wake x2 %+.2f%%, span panels x2 %+.2f%%, dpsi / 2 %+.2f%%\n", ct,
-              100.0 * wake, 100.0 * span, 100.0 * dpsi);
+  const double dpsi =
+      h.short_wake_dpsi->rotors[0].thrust_coefficient / h.short_wake->rotors[0].thrust_coefficient -
+      1.0;
+  std::printf(
+      "hover C_T %.5f; wake x2 %+.2f%%, span panels x2 %+.2f%%, dpsi / 2 (4-revolution wake) "
+      "%+.2f%%\n",
+      ct, 100.0 * wake, 100.0 * span, 100.0 * dpsi);
   EXPECT_EQ(h.wake->averaged_revolutions, 12);
+  EXPECT_EQ(h.short_wake_dpsi->averaged_revolutions, 12);
   EXPECT_LT(std::abs(wake), 0.01);
+  EXPECT_LT(std::abs(span), 0.01);
   EXPECT_LT(std::abs(dpsi), 0.01);
+}
+
+// The rotor of the paper's case 5.21 (2 blades, mu = 0.268, rigid, NACA
+// 0012, root cutout 0.2) and controls near its layer-1 trim.
+CaseSpec Paper521Rotor() {
+  CaseSpec c = testing::CaradonnaTungCase();
+  c.rotors[0].root_cutout = 0.2;
+  c.flight.speed_m_s = 0.268 * c.rotors[0].TipSpeed();
+  return c;
+}
+RotorControls Paper521LayerOneControls() {
+  RotorControls u = Controls(0, Deg(7.4));
+  u.theta1c = Deg(0.4);
+  u.theta1s = Deg(-4.7);
+  return u;
 }
 
 // The paper's case 5.21 (2 blades, mu = 0.268, rigid, NACA 0012) near its
 // layer-1 trim at the default options becomes periodic (1e-4) in
-// 9 revolutions; its loads are then those of the last revolution.
+// 7 revolutions; its loads are then those of the last revolution.
 TEST(UnsteadyValidation, Paper521AtDefaultsBecomesPeriodic) {
-  CaseSpec c = testing::CaradonnaTungCase();
-  c.rotors[0].root_cutout = 0.2;
-  c.flight.speed_m_s = 0.268 * c.rotors[0].TipSpeed();
-  RotorControls u = Controls(0, Deg(7.4));
-  u.theta1c = Deg(0.4);
-  u.theta1s = Deg(-4.7);
+  const CaseSpec c = Paper521Rotor();
+  const RotorControls u = Paper521LayerOneControls();
   const UnsteadyOptions o;
   const absl::StatusOr<UnsteadyResult> res = EvaluateUnsteady(c, {u}, o);
   ASSERT_TRUE(res.ok()) << res.status();
@@ -138,17 +163,43 @@ TEST(UnsteadyValidation, Paper521AtDefaultsBecomesPeriodic) {
   EXPECT_EQ(res->circulation_unconverged_steps, 0);
 }
 
+// The panel core at the blade's own collocation points (docs/unsteady_model.md,
+// "Core") stays bounded where a narrow core would make the circulation
+// saw-tooth and the march diverge: 5.21 as above (stall on the retreating
+// side, reverse flow inboard of 0.27 R) at 40 panels, where the trailers are
+// an eighth of a chord apart. Without the blends to the filament core in
+// reverse flow and stall the loads become NaN within the first revolution.
+// Measured: periodic in 13 revolutions (period 2), every step's circulation
+// converged, C_FY 2.2% below the 20-panel value.
+TEST(UnsteadyValidation, PanelCoreStaysBoundedOnFinePanelsInStallAndReverseFlow) {
+  const CaseSpec c = Paper521Rotor();
+  const RotorControls u = Paper521LayerOneControls();
+  UnsteadyOptions o;
+  o.span_panels = 40;
+  const absl::StatusOr<UnsteadyResult> fine = EvaluateUnsteady(c, {u}, o);
+  ASSERT_TRUE(fine.ok()) << fine.status();
+  std::printf(
+      "5.21 at 40 panels: revolutions %d, periodic %d (period %d), unconverged %d, C_FY %.6f\n",
+      fine->revolutions, fine->periodic ? 1 : 0, fine->period_revolutions,
+      fine->circulation_unconverged_steps, fine->total.cfy);
+  ASSERT_TRUE(std::isfinite(fine->total.cfy));
+  EXPECT_TRUE(fine->periodic) << fine->last_change;
+  EXPECT_EQ(fine->circulation_unconverged_steps, 0);
+  // The 20-panel value of Paper521AtDefaultsBecomesPeriodic (0.007505).
+  EXPECT_NEAR(fine->total.cfy, 0.007505, 0.05 * 0.007505);
+}
+
 // In attached flow the loads of a periodic march are smooth in the controls:
 // one-sided forward differences of +-0.1 deg in theta1c about 0.5 deg agree
-// within 2% on C_MX, theta1c's largest derivative (measured 0.4%), and 5% on
-// C_MZ (measured 3.1%); C_FY's small cross derivative is printed (8%). The
+// within 2% on C_MX, theta1c's largest derivative (measured 0.2%), and 5% on
+// C_MZ (measured 1.2%); C_FY's small cross derivative is printed (0.4%). The
 // rotor of 5.21 at mu = 0.2 with the attached controls of
 // UnsteadyPartition.ForwardFlightBecomesPeriodic (shaft 4, theta0 6, theta1s
 // -2 deg), the defaults. Not smooth to this degree, and not asserted: about
-// theta1c = 0 the differences below and above differ by 17% on C_MX, and at
+// theta1c = 0 the differences below and above differ by 16% on C_MX, and at
 // 5.21's own controls, where inboard retreating-side panels stall and the
-// per-step solve falls back to Gauss-Seidel on about half the steps, by 60%
-// on C_FY (docs/unsteady_model.md, "Known limits").
+// per-step solve falls back to Gauss-Seidel on about a third of the steps,
+// by 11% on C_FY (docs/unsteady_model.md, "Known limits").
 TEST(UnsteadyValidation, AttachedForwardFlightLoadsAreSmoothInTheControls) {
   const CaseSpec c = testing::Paper521Case(0.2);
   const UnsteadyOptions o;

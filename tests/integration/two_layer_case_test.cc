@@ -101,12 +101,13 @@ TEST(PaperTwoLayerCase, LayerTwoConvergesInTwoNewtonIterations) {
   // The paper: 1-2 Newton iterations after layer 1. Measured: 2 (9 evaluations).
   EXPECT_LE(l2.iterations, 2);
   EXPECT_LE(l2.evaluations, 9);
-  // Unsteady revision 4 (truncated 8-revolution wake, root/tip roll-up):
-  // theta0 8.226, theta1c 1.114, theta1s -5.223 deg; the evaluations are
-  // deterministic, so the answer is reproducible to far better than 0.01 deg.
-  EXPECT_NEAR(l2.x[0] * kRadToDeg, 8.226, 0.01);
-  EXPECT_NEAR(l2.x[1] * kRadToDeg, 1.114, 0.01);
-  EXPECT_NEAR(l2.x[2] * kRadToDeg, -5.223, 0.01);
+  // Unsteady revision 5 (truncated 8-revolution wake, root/tip roll-up, the
+  // panel core at the blade's own collocation points): theta0 9.034, theta1c
+  // 1.058, theta1s -5.862 deg; the evaluations are deterministic, so the
+  // answer is reproducible to far better than 0.01 deg.
+  EXPECT_NEAR(l2.x[0] * kRadToDeg, 9.034, 0.01);
+  EXPECT_NEAR(l2.x[1] * kRadToDeg, 1.058, 0.01);
+  EXPECT_NEAR(l2.x[2] * kRadToDeg, -5.862, 0.01);
   // Layer 1 (static Pitt-Peters inflow with Prandtl's tip loss, lift and
   // momentum; radial-flow drag): 8.925, 1.228, -5.849 deg.
   EXPECT_NEAR(l1.x[0] * kRadToDeg, 8.925, 0.01);
@@ -128,7 +129,7 @@ Trimmed TrimAndReport(const std::string& jacobian) {
 
 // broyden on 5.21 (N = 3): its first Jacobian lies on the staircase to the
 // step layer 1's Jacobian predicts. The goal is N + 2 evaluations,
-// one step landing inside the tolerances: measured 5 at unsteady revision 4
+// one step landing inside the tolerances: measured 5 at unsteady revision 5
 // (docs/validation.md 9.2 and 9.3).
 TEST(PaperTwoLayerCase, BroydenSpendsNPlusTwoLayerTwoEvaluations) {
   const Trimmed b = TrimAndReport("broyden");
@@ -139,8 +140,8 @@ TEST(PaperTwoLayerCase, BroydenSpendsNPlusTwoLayerTwoEvaluations) {
   EXPECT_EQ(l2.jacobian_evaluations, 3);
   ASSERT_FALSE(l2.history.empty());
   EXPECT_EQ(l2.history[0].jacobian_source, trim::JacobianSource::kPathSimplex);
-  EXPECT_NEAR(l2.x[0] * kRadToDeg, 8.232, 0.01);
-  EXPECT_NEAR(l2.x[2] * kRadToDeg, -5.234, 0.01);
+  EXPECT_NEAR(l2.x[0] * kRadToDeg, 9.037, 0.01);
+  EXPECT_NEAR(l2.x[2] * kRadToDeg, -5.867, 0.01);
 }
 
 // Trims the shipped case `file` as it is (layer 2 broyden) and checks the
@@ -164,11 +165,12 @@ void ExpectBroydenCount(const std::string& file, int extra,
 }
 
 // The same goal on the tilt rotor (cases/paper-5.31-two-layer.yaml: shaft,
-// theta0 and theta1c linked across the two rotors, N = 3), whose staircase
-// takes the controls largest predicted move first: measured one step,
-// 5 = N + 2 evaluations (docs/validation.md 9.3).
+// theta0 and theta1c linked across the two rotors, N = 3; layer 2 with a
+// 4-revolution wake), whose staircase takes the controls largest predicted
+// move first: measured one step, 5 = N + 2 evaluations (docs/validation.md
+// 9.3).
 TEST(TiltRotorTwoLayerCase, BroydenSpendsNPlusTwoLayerTwoEvaluations) {
-  ExpectBroydenCount("paper-5.31-two-layer.yaml", 2, {33.183, 12.662, 1.827});
+  ExpectBroydenCount("paper-5.31-two-layer.yaml", 2, {33.183, 12.794, 1.814});
 }
 
 // The same goal on the coaxial rotor (cases/paper-5.32-two-layer.yaml: one
@@ -179,26 +181,26 @@ TEST(TiltRotorTwoLayerCase, BroydenSpendsNPlusTwoLayerTwoEvaluations) {
 // not met on this case).
 // Controls: shaft, upper theta0 / theta1c / theta1s, lower theta0 / theta1c.
 TEST(CoaxialTwoLayerCase, BroydenSpendsNPlusThreeLayerTwoEvaluations) {
-  ExpectBroydenCount("paper-5.32-two-layer.yaml", 3, {5.568, 12.720, 4.284, -4.112, 13.631, 4.665});
+  ExpectBroydenCount("paper-5.32-two-layer.yaml", 3, {5.586, 13.388, 4.199, -4.342, 14.043, 4.720});
 }
 
 // The previous layer's Jacobian, Broyden-updated (the paper's plain mixed
-// Jacobian does not converge): measured 4 layer-2 evaluations, none of them
-// forward differences, one at a time (3 steps).
+// Jacobian does not converge): measured 3 layer-2 evaluations, none of them
+// forward differences, one at a time (2 steps).
 TEST(PaperTwoLayerCase, LowerLayerJacobianSpendsNPlusTwoLayerTwoEvaluations) {
   const Trimmed t = TrimAndReport("lower-layer");
   ASSERT_TRUE(t.summary.converged) << t.summary.message;
   const trim::NewtonSummary& l2 = t.summary.layers[1].newton;
   EXPECT_LE(l2.evaluations, 5);
   EXPECT_EQ(l2.jacobian_evaluations, 0);
-  EXPECT_NEAR(l2.x[0] * kRadToDeg, 8.230, 0.01);
-  EXPECT_NEAR(l2.x[2] * kRadToDeg, -5.231, 0.01);
+  EXPECT_NEAR(l2.x[0] * kRadToDeg, 9.038, 0.01);
+  EXPECT_NEAR(l2.x[2] * kRadToDeg, -5.868, 0.01);
 }
 
 // Hover, trimmed to the measured C_T of 0.00459 at 8 deg: the collective each
 // layer needs is its error as pitch. Measured: layer 1 (BEMT, which
 // overpredicts thrust by ~30%) 6.59 deg, layer 2 (free wake at its
-// defaults, 12-revolution means) 7.97 deg.
+// defaults, 12-revolution means) 8.11 deg.
 TEST(CaradonnaTungTwoLayerCase, FreeWakeNeedsTheMeasuredCollective) {
   const Trimmed t = TrimShipped("", "caradonna-tung-hover-two-layer.yaml");
   ASSERT_TRUE(t.summary.converged) << t.summary.message;

@@ -24,6 +24,27 @@ namespace {
 // Segments per revolution of the far-wake helices (AddFarWake).
 constexpr int kFarWakeSegmentsPerRevolution = 12;
 
+// The blade's own first trailed segments at its own collocation points
+// (UnsteadyOptions::panel_core_at_own_blade; docs/unsteady_model.md, "Core"):
+// core radius a quarter of the collocation point's panel width, widened
+// towards the filament core where a segment passes nearer than half a panel,
+// in reverse flow and in stall.
+constexpr double kOwnCorePanelFraction = 0.25;
+// Blend to the filament core over 0 <= U_T,kin <= this fraction of Omega R
+// (U_T,kin the section's tangential speed from rotation and freestream).
+constexpr double kOwnCoreReverseFlowBlend = 0.1;
+// Blend to the filament core as the section's lift slope, the secant over
+// alpha -/+ kOwnCoreSlopeWindow, falls from kOwnCoreAttachedSlope (per rad,
+// half the thin-airfoil 2 pi) to 0.
+constexpr double kOwnCoreAttachedSlope = std::numbers::pi;
+constexpr double kOwnCoreSlopeWindow = 2.0 * std::numbers::pi / 180.0;
+
+// 0 at x <= 0, 1 at x >= 1, C1-smooth between.
+double SmoothStep(double x) {
+  x = std::clamp(x, 0.0, 1.0);
+  return x * x * (3.0 - 2.0 * x);
+}
+
 absl::Status Invalid(const char* field, const char* requirement, double got) {
   return absl::InvalidArgumentError(
       absl::StrCat("unsteady.", field, " must be ", requirement, " (got ", got, ")"));
@@ -225,6 +246,7 @@ class Solver {
     cx_.assign(nc_, 0.0);
     cy_ = cz_ = cx_;
     gamma_.assign(nc_, 0.0);
+    own_core_weight_.assign(nc_, 1.0);
     const double tip = ref.radius * ref.omega * ref.radius;
     norm_f_ = spec.flight.density_kg_m3 * kPi * ref.radius * ref.radius * ref.omega * tip;
     norm_m_ = norm_f_ * ref.radius;
@@ -250,6 +272,13 @@ class Solver {
     return (rolled ? r.rcr_2 : r.rc0_2) +
            4.0 * kOseenAlpha * o_.core_delta * o_.kinematic_viscosity_m2_s * age;
   }
+  // Core radius squared of the segment a -> b of blade g's ring 0 (a
+  // trailed segment) at blade g's collocation point c, the filament core
+  // being rc2 (docs/unsteady_model.md, "Core").
+  double OwnTrailerCore2(int c, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                         double rc2) const;
+  // own_core_weight_ from the sections this step's circulation solve left.
+  void UpdateOwnCoreWeights();
   void PlaceBlades(double t);
   double FarStrength(int a, int g) const;
   // The span nodes the rolled-up root and tip vortices of ring a of blade g
@@ -300,7 +329,11 @@ class Solver {
   // Collocation points (blade, panel): position, induced velocity of the old wake.
   std::vector<double> cx_, cy_, cz_;
   std::vector<Eigen::Vector3d> v_old_, v_ind_;
-  std::vector<double> gamma_;          // |Gamma| at the collocation points, m^2/s
+  std::vector<double> gamma_;  // |Gamma| at the collocation points, m^2/s
+  // Per collocation point, in [0, 1]: how far its own first trailed segments
+  // get the panel core (1) rather than the filament core (0), from the
+  // previous step's lift slope (1 before the first step).
+  std::vector<double> own_core_weight_;
   std::vector<Eigen::Vector3d> infl_;  // [c * nc + g]: velocity at c per unit ring-0 strength
   VortexSegments old_, ring0_;
   std::vector<double> buffer_;
@@ -530,13 +563,66 @@ void Solver::RingZeroInfluence() {
         Eigen::Vector3d v = SegmentVelocity(a0, b0, 1.0, rc_bound, pc, o_.core);
         if (rows_ >= 1) {
           const Eigen::Vector3d a1 = P(1, g, k), b1 = P(1, g, k + 1);
-          v += SegmentVelocity(b0, b1, 1.0, rc_trail, pc, o_.core);
+          const bool own = o_.panel_core_at_own_blade && c / ns_ == g;
+          v += SegmentVelocity(b0, b1, 1.0, own ? OwnTrailerCore2(c, b0, b1, rc_trail) : rc_trail,
+                               pc, o_.core);
           v += SegmentVelocity(b1, a1, 1.0, rc_row, pc, o_.core);
-          v += SegmentVelocity(a1, a0, 1.0, rc_trail, pc, o_.core);
+          v += SegmentVelocity(a1, a0, 1.0, own ? OwnTrailerCore2(c, a1, a0, rc_trail) : rc_trail,
+                               pc, o_.core);
         }
         infl_[static_cast<std::size_t>(c) * nc_ + ring] = v;
       }
     }
+  }
+}
+
+// The filament core cuts the downwash a trailed segment half a panel away
+// induces once it is wider than about half a panel, so that the tip relief
+// depends on the panel width (docs/validation.md section 9.1). At its own
+// blade's collocation points a ring-0 trailer gets the core w / 4 (w the
+// point's panel width) instead, widened to the filament core
+// - where the segment passes the point nearer than w / 2 (the sheet swept
+//   along the span): r^2 = (w/4)^2 + (w/2)^2 - h^2, h the distance;
+// - in and near reverse flow (U_T,kin from 0.1 Omega R down to 0), where the
+//   trailers' feedback on the section's angle of attack changes sign;
+// - in stall (the previous step's lift slope from pi per rad down to 0),
+//   where it does too.
+// A narrow core there makes saw-tooth circulation grow and the march
+// diverge; all blends are smooth in the geometry and the section state.
+double Solver::OwnTrailerCore2(int c, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                               double rc2) const {
+  const Blade& blade = blades_[c / ns_];
+  const Rotor& r = rotors_[blade.rotor];
+  const int k = c % ns_;
+  const Eigen::Vector3d pc(cx_[c], cy_[c], cz_[c]);
+  const double w = r.dr[k];
+  const Eigen::Vector3d d = b - a;
+  const double dd = d.squaredNorm();
+  const double t = dd > 0.0 ? std::clamp((pc - a).dot(d) / dd, 0.0, 1.0) : 0.0;
+  const double h2 = (a + t * d - pc).squaredNorm();
+  const double panel =
+      std::min(rc2, std::pow(kOwnCorePanelFraction * w, 2) + std::max(0.0, 0.25 * w * w - h2));
+  const Eigen::Vector3d wind = blade.m.transpose() * freestream_;
+  const double ut = r.omega * (r.e_m + r.mid_rho[k] * std::cos(blade.beta)) - r.sign * wind.x();
+  const double weight =
+      SmoothStep(ut / (kOwnCoreReverseFlowBlend * r.omega * r.radius)) * own_core_weight_[c];
+  return rc2 + (panel - rc2) * weight;
+}
+
+void Solver::UpdateOwnCoreWeights() {
+  for (int c = 0; c < nc_; ++c) {
+    const Blade& b = blades_[c / ns_];
+    const Rotor& r = rotors_[b.rotor];
+    const int k = c % ns_;
+    const Section s = Evaluate(c, v_ind_[c]);
+    const double theta =
+        r.u.theta0 + r.u.theta1c * std::cos(b.psi) + r.u.theta1s * std::sin(b.psi) + r.twist[k];
+    const double alpha = theta - std::atan2(s.up, s.ut);
+    const double mach = s.u / spec_.flight.speed_of_sound_m_s;
+    const double slope = (r.sections.Eval(r.blend[k], alpha + kOwnCoreSlopeWindow, mach).cl -
+                          r.sections.Eval(r.blend[k], alpha - kOwnCoreSlopeWindow, mach).cl) /
+                         (2.0 * kOwnCoreSlopeWindow);
+    own_core_weight_[c] = SmoothStep(slope / kOwnCoreAttachedSlope);
   }
 }
 
@@ -828,6 +914,7 @@ absl::StatusOr<UnsteadyResult> Solver::Run() {
     for (int c = 0; c < nc_; ++c) v_old_[c] = Eigen::Vector3d(ux[c], uy[c], uz[c]);
     RingZeroInfluence();
     const CirculationOutcome solved = SolveCirculation();
+    if (o_.panel_core_at_own_blade) UpdateOwnCoreWeights();
     const int unconverged = solved == kCirculationUnconverged ? 1 : 0;
     if (solved == kCirculationGaussSeidel) ++result.circulation_fallback_steps;
     result.circulation_unconverged_steps += unconverged;

@@ -78,7 +78,10 @@ struct UnsteadyResult {
   // are then averages over the last P revolutions). 0 when not periodic.
   bool periodic = false;
   int period_revolutions = 0;
-  double last_change = 0;  // relative change over the detected period (1 if none; docs)
+  // Relative change of the revolution averages over the detected period, or
+  // over one revolution when not periodic; +infinity before two revolutions
+  // (DetectPeriod; docs/unsteady_model.md, "Periodicity").
+  double last_change = 0;
   // Revolutions the loads are the mean of: the period when periodic, else
   // min(average_revolutions, revolutions).
   int averaged_revolutions = 1;

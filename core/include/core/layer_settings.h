@@ -435,7 +435,8 @@ inline constexpr LayerSetting kCoreRadius{
     .default_value = 0.2,
     .doc =
         "initial core radius of the bound and near-wake vortices, in chords at 0.75 R (it "
-        "grows with wake age; the rolled-up tip and root vortices start at 0.5 chords, "
+        "grows with wake age; the rolled-up tip and root vortices start at 0.5 chords; a "
+        "blade's own first trailers at its own collocation points get a quarter panel, "
         "`docs/unsteady_model.md`)"};
 inline constexpr LayerSetting kHistories{
     .key = "histories",

@@ -32,7 +32,7 @@ struct ModelInfo {
 };
 
 inline constexpr int kActuatorModelRevision = 3;
-inline constexpr int kUnsteadyModelRevision = 4;
+inline constexpr int kUnsteadyModelRevision = 5;
 inline constexpr int kAnalyticModelRevision = 1;
 
 inline constexpr std::array<ModelInfo, 4> kModels = {{
