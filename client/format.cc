@@ -273,6 +273,7 @@ nlohmann::ordered_json EvaluationToJson(const v1::Evaluation& e) {
     unsteady = {{"revolutions", u.revolutions()},
                 {"periodic", u.periodic()},
                 {"period_revolutions", u.period_revolutions()},
+                {"averaged_revolutions", u.averaged_revolutions()},
                 {"last_change", u.last_change()},
                 {"steps", u.steps()},
                 {"circulation_unconverged_steps", u.circulation_unconverged_steps()},

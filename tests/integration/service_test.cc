@@ -763,6 +763,15 @@ TEST_F(ServiceTest, TwoLayerTrimActuatorThenUnsteadyWithBroyden) {
     EXPECT_GE(e["unsteady"]["circulation_fallback_steps"].get<int>(), 0);
     EXPECT_EQ(e["unsteady"]["periodic"].get<bool>(),
               e["unsteady"]["period_revolutions"].get<int>() > 0);
+    // The loads' averaging window: the period, or the last revolutions
+    // averaged at the cap.
+    const int averaged = e["unsteady"]["averaged_revolutions"].get<int>();
+    if (e["unsteady"]["periodic"].get<bool>()) {
+      EXPECT_EQ(averaged, e["unsteady"]["period_revolutions"].get<int>()) << e.dump();
+    } else {
+      EXPECT_GE(averaged, 1) << e.dump();
+      EXPECT_LE(averaged, e["unsteady"]["revolutions"].get<int>()) << e.dump();
+    }
     ASSERT_EQ(e["unsteady"]["histories"].size(), 4u);                 // 4 blades
     EXPECT_EQ(e["unsteady"]["histories"][0]["psi_deg"].size(), 12u);  // 360 / 30
     ASSERT_EQ(e["rotors"].size(), 1u);

@@ -49,6 +49,7 @@ class UnsteadyModel final : public Model {
     info->set_circulation_unconverged_steps(r->circulation_unconverged_steps);
     info->set_circulation_fallback_steps(r->circulation_fallback_steps);
     info->set_period_revolutions(r->period_revolutions);
+    info->set_averaged_revolutions(r->averaged_revolutions);
     if (in.layer.unsteady().histories()) {
       for (size_t i = 0; i < r->rotors.size(); ++i) {
         const std::vector<aero::UnsteadyBladeHistory>& blades = r->rotors[i].blades;
