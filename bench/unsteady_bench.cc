@@ -13,7 +13,7 @@
 // span panels, time step: the resolution study of docs/validation.md): the model's loads (the
 // mean of the last `average_revolutions` when not periodic) and the mean of the last `avg`
 // revolutions (default and model option average_revolutions) with its standard error. Keys: ranks,
-// theta0, theta1c, theta1s, shaft (deg), speed (m/s, the case's flight speed), dpsi (deg),
+// theta0, theta1c, theta1s, shaft (deg), speed (m/s, the case's flight speed), blades, dpsi (deg),
 // panels, spacing (uniform|cosine), wake, far (revolutions), betz (0|1), maxrev, minrev, tol,
 // core (vatistas|lamb_oseen), near (deg), rc, rcr, owncore (0|1: panel_core_at_own_blade),
 // free, delta, relax, ctol, maxit, avg (study).
@@ -129,6 +129,8 @@ int Diagnose(int argc, char** argv) {
       u[0].shaft = v * d;
     else if (k == "speed")
       c.flight.speed_m_s = v;
+    else if (k == "blades")
+      c.rotors[0].blades = static_cast<int>(v);
     else if (k == "dpsi")
       o.dpsi = v * d;
     else if (k == "panels")

@@ -167,10 +167,13 @@ TEST(UnsteadyValidation, Paper521AtDefaultsBecomesPeriodic) {
 // "Core") stays bounded where a narrow core would make the circulation
 // saw-tooth and the march diverge: 5.21 as above (stall on the retreating
 // side, reverse flow inboard of 0.27 R) at 40 panels, where the trailers are
-// an eighth of a chord apart. Without the blends to the filament core in
-// reverse flow and stall the loads become NaN within the first revolution.
-// Measured: periodic in 13 revolutions (period 2), every step's circulation
-// converged, C_FY 2.2% below the 20-panel value.
+// an eighth of a chord apart. Without the stall blend to the filament core
+// the loads grow to 1e131 by the third revolution and become NaN. Measured:
+// periodic in 13 revolutions (a period-2 cycle, the stall weight's
+// switching), every step's circulation converged, C_FY 0.007339 (2.2% below
+// the 20-panel value), asserted within 1% as the documented figure
+// (docs/validation.md section 9.2; 0.008075 with the filament core at the
+// blade).
 TEST(UnsteadyValidation, PanelCoreStaysBoundedOnFinePanelsInStallAndReverseFlow) {
   const CaseSpec c = Paper521Rotor();
   const RotorControls u = Paper521LayerOneControls();
@@ -185,8 +188,7 @@ TEST(UnsteadyValidation, PanelCoreStaysBoundedOnFinePanelsInStallAndReverseFlow)
   ASSERT_TRUE(std::isfinite(fine->total.cfy));
   EXPECT_TRUE(fine->periodic) << fine->last_change;
   EXPECT_EQ(fine->circulation_unconverged_steps, 0);
-  // The 20-panel value of Paper521AtDefaultsBecomesPeriodic (0.007505).
-  EXPECT_NEAR(fine->total.cfy, 0.007505, 0.05 * 0.007505);
+  EXPECT_NEAR(fine->total.cfy, 0.007339, 0.01 * 0.007339);
 }
 
 // In attached flow the loads of a periodic march are smooth in the controls:
@@ -199,7 +201,8 @@ TEST(UnsteadyValidation, PanelCoreStaysBoundedOnFinePanelsInStallAndReverseFlow)
 // theta1c = 0 the differences below and above differ by 16% on C_MX, and at
 // 5.21's own controls, where inboard retreating-side panels stall and the
 // per-step solve falls back to Gauss-Seidel on about a third of the steps,
-// by 11% on C_FY (docs/unsteady_model.md, "Known limits").
+// by 11% on C_FY (0.5% with the filament core at the blade;
+// docs/unsteady_model.md, "Known limits").
 TEST(UnsteadyValidation, AttachedForwardFlightLoadsAreSmoothInTheControls) {
   const CaseSpec c = testing::Paper521Case(0.2);
   const UnsteadyOptions o;

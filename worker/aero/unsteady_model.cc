@@ -35,8 +35,9 @@ constexpr double kOwnCorePanelFraction = 0.25;
 constexpr double kOwnCoreReverseFlowBlend = 0.1;
 // Blend to the filament core as the section's lift slope, the secant over
 // alpha -/+ kOwnCoreSlopeWindow, falls from kOwnCoreAttachedSlope (per rad,
-// half the thin-airfoil 2 pi) to 0.
+// half the thin-airfoil 2 pi) to kOwnCoreStalledSlope.
 constexpr double kOwnCoreAttachedSlope = std::numbers::pi;
+constexpr double kOwnCoreStalledSlope = 0.0;
 constexpr double kOwnCoreSlopeWindow = 2.0 * std::numbers::pi / 180.0;
 
 // 0 at x <= 0, 1 at x >= 1, C1-smooth between.
@@ -579,16 +580,17 @@ void Solver::RingZeroInfluence() {
 // The filament core cuts the downwash a trailed segment half a panel away
 // induces once it is wider than about half a panel, so that the tip relief
 // depends on the panel width (docs/validation.md section 9.1). At its own
-// blade's collocation points a ring-0 trailer gets the core w / 4 (w the
-// point's panel width) instead, widened to the filament core
-// - where the segment passes the point nearer than w / 2 (the sheet swept
-//   along the span): r^2 = (w/4)^2 + (w/2)^2 - h^2, h the distance;
+// blade's collocation points a ring-0 trailer gets the panel core instead,
+//   r_p^2 = min(r_f^2, (w/4)^2 + max(0, (w/2)^2 - h^2)),
+// w the point's panel width, h the segment's distance from it (a segment the
+// sheet's spanwise sweep carries nearer than w / 2 gets at least the core it
+// would have at w / 2), blended back to the filament core r_f
 // - in and near reverse flow (U_T,kin from 0.1 Omega R down to 0), where the
 //   trailers' feedback on the section's angle of attack changes sign;
 // - in stall (the previous step's lift slope from pi per rad down to 0),
 //   where it does too.
 // A narrow core there makes saw-tooth circulation grow and the march
-// diverge; all blends are smooth in the geometry and the section state.
+// diverge. A non-finite geometry or section state gets the filament core.
 double Solver::OwnTrailerCore2(int c, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                                double rc2) const {
   const Blade& blade = blades_[c / ns_];
@@ -606,6 +608,7 @@ double Solver::OwnTrailerCore2(int c, const Eigen::Vector3d& a, const Eigen::Vec
   const double ut = r.omega * (r.e_m + r.mid_rho[k] * std::cos(blade.beta)) - r.sign * wind.x();
   const double weight =
       SmoothStep(ut / (kOwnCoreReverseFlowBlend * r.omega * r.radius)) * own_core_weight_[c];
+  if (!std::isfinite(h2) || !std::isfinite(weight)) return rc2;
   return rc2 + (panel - rc2) * weight;
 }
 
@@ -622,7 +625,10 @@ void Solver::UpdateOwnCoreWeights() {
     const double slope = (r.sections.Eval(r.blend[k], alpha + kOwnCoreSlopeWindow, mach).cl -
                           r.sections.Eval(r.blend[k], alpha - kOwnCoreSlopeWindow, mach).cl) /
                          (2.0 * kOwnCoreSlopeWindow);
-    own_core_weight_[c] = SmoothStep(slope / kOwnCoreAttachedSlope);
+    own_core_weight_[c] = std::isfinite(slope)
+                              ? SmoothStep((slope - kOwnCoreStalledSlope) /
+                                           (kOwnCoreAttachedSlope - kOwnCoreStalledSlope))
+                              : 0.0;
   }
 }
 

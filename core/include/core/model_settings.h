@@ -137,11 +137,11 @@ struct UnsteadyOptions {
   // than near_wake_angle), in chords at 0.75 R, > 0; same Squire growth.
   double rollup_core_radius_chords = 0.5;
   // The blade's own first trailed segments at its own collocation points get
-  // a core of a quarter panel (widened to the filament core where the sheet
-  // passes nearer than half a panel, in reverse flow and in stall) instead of
-  // the filament core, so that the tip relief does not depend on the panel
-  // width (docs/unsteady_model.md, "Core"). false: the filament core (model
-  // revision 4).
+  // a core of a quarter panel (wider where the sheet passes nearer than half
+  // a panel; blended back to the filament core in reverse flow and in stall)
+  // instead of the filament core, so that the tip relief does not depend on
+  // the panel width (docs/unsteady_model.md, "Core"). false: the filament
+  // core (model revision 4).
   bool panel_core_at_own_blade = true;
   double core_delta = 50.0;                  // Squire's turbulent-viscosity factor delta, >= 1
   double kinematic_viscosity_m2_s = 1.5e-5;  // nu, air, > 0
