@@ -538,7 +538,10 @@ TEST_F(FaultTest, EvaluationPastItsDeadlineIsCancelledRetriedThenFailsTheJob) {
 // A worker that stops (SIGSTOP: its process lives, its connection stays
 // open, it answers nothing) holding an evaluation: after the deadline the
 // retry goes to the healthy worker, not back to the stopped one, which is
-// quarantined; the job converges.
+// quarantined; the job converges. The stop is sent when the first dispatch
+// is seen; the evaluation the stopped worker then holds (the first, or, if
+// the first finished before the signal landed, the next one it is sent) is
+// found in the store afterwards.
 TEST_F(FaultTest, HungWorkerIsQuarantinedAndTheRetryGoesToAHealthyOne) {
   StartTrimd();
   StartWorker("hung");
@@ -547,18 +550,24 @@ TEST_F(FaultTest, HungWorkerIsQuarantinedAndTheRetryGoesToAHealthyOne) {
   req.mutable_layers(0)->set_deadline_s(2.0);
   req.set_no_reuse(true);
   const std::string id = Submit(req);
-  std::string stopped;
+  bool signalled = false;
   const v1::Job job = Watch(id, [&](const v1::JobEvent& e) {
-    if (stopped.empty() && e.kind() == v1::JobEvent::KIND_EVALUATION_DISPATCHED) {
-      stopped = e.evaluation().id();
+    if (!signalled && e.kind() == v1::JobEvent::KIND_EVALUATION_DISPATCHED) {
+      signalled = true;
       SignalTree(workers_.at("hung")->pid(), SIGSTOP);  // mpirun and its rank
       StartWorker("healthy");  // registers after the hung one: matched second
     }
     return true;
   });
-  ASSERT_FALSE(stopped.empty());
+  ASSERT_TRUE(signalled);
   EXPECT_EQ(job.status(), v1::JOB_STATUS_CONVERGED) << job.message();
 
+  const auto held = Query(
+      "SELECT a.evaluation_id FROM evaluation_attempts a JOIN evaluations e ON e.id = "
+      "a.evaluation_id WHERE e.job_id = '" +
+      id + "' AND a.worker = 'hung' AND a.outcome = 'deadline'");
+  ASSERT_EQ(held.size(), 1u) << "the stopped worker held exactly one evaluation past its deadline";
+  const std::string stopped = held[0].at("evaluation_id");
   const auto attempts =
       Query("SELECT attempt, outcome, worker FROM evaluation_attempts WHERE evaluation_id = '" +
             stopped + "' ORDER BY attempt");
