@@ -39,7 +39,7 @@ layers:
   # inflow has no gradient at all; and with Prandtl's tip loss, which the
   # lifting line of layer 2 has by construction). Its answer and its last
   # Jacobian seed layer 2. Measured (docs/validation.md section 9.3): layer 2
-  # starts 120 tolerances away (122 with Drees' linear inflow, 469 with
+  # starts 21.7 tolerances away (39 with Drees' linear inflow, 189 with
   # uniform inflow and no tip loss).
   - {model: actuator, inflow: pitt-peters, tip_loss: prandtl, radial: 40, azimuthal: 72,
      jacobian_step: 0.1, max_iterations: 20}

@@ -48,8 +48,9 @@ layers:
   # what the cyclic trims; with Drees' fixed gradients layer 1's Jacobian
   # overstates the upper rotor's roll moment per degree of theta1s 2.5 times
   # (Pitt-Peters: 1.5 times) and has no thrust from theta1c
-  # (docs/validation.md section 9.3). Layer 2 starts 386 tolerances away (315
-  # with Drees' linear inflow, 1684 with uniform inflow and no tip loss).
+  # (docs/actuator_model.md). Layer 2 starts 354 tolerances away (407 with
+  # Drees' linear inflow, 780 with uniform inflow and no tip loss; measured
+  # in docs/validation.md section 9.3).
   - {model: actuator, inflow: pitt-peters, tip_loss: prandtl, radial: 40, azimuthal: 72,
      jacobian_step: 0.1, max_iterations: 20}
   # Layer 2: the unsteady free-vortex-wake model at its defaults but for a
