@@ -10,6 +10,19 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo)
 endif()
 
+# Debug information of RelWithDebInfo builds: full (-g, the default) or
+# lines (-g1: line tables only; the same code, backtraces and sanitizer
+# reports keep file:line, about a fifth less compile time). Taken from the
+# environment variable of the same name at a build directory's first
+# configure; .ci/run sets it to lines.
+set(ROTORTRIM_DEBUG_INFO "$ENV{ROTORTRIM_DEBUG_INFO}"
+    CACHE STRING "Debug information of RelWithDebInfo builds: full or lines")
+if(ROTORTRIM_DEBUG_INFO STREQUAL "lines")
+  set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g1 -DNDEBUG")
+elseif(NOT ROTORTRIM_DEBUG_INFO STREQUAL "" AND NOT ROTORTRIM_DEBUG_INFO STREQUAL "full")
+  message(FATAL_ERROR "ROTORTRIM_DEBUG_INFO must be full or lines (got '${ROTORTRIM_DEBUG_INFO}')")
+endif()
+
 option(ROTORTRIM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ROTORTRIM_TESTS "Build the tests" ON)
 option(ROTORTRIM_BENCH "Build the benchmarks" ON)
