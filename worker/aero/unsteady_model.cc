@@ -178,6 +178,7 @@ struct BladeLoads {
 struct Section {
   double ut = 0, up = 0, ur = 0, u = 0, u_total = 0, cl = 0, cd = 0, dcl = 0;
   double alpha = 0;  // angle of attack, rad
+  double mach = 0;   // Mach number of U
   bool clamped = false;
 };
 
@@ -619,9 +620,8 @@ void Solver::UpdateOwnCoreWeights() {
     const Rotor& r = rotors_[b.rotor];
     const int k = c % ns_;
     const Section s = Evaluate(c, v_ind_[c]);
-    const double mach = s.u / spec_.flight.speed_of_sound_m_s;
-    const double slope = (r.sections.Eval(r.blend[k], s.alpha + kOwnCoreSlopeWindow, mach).cl -
-                          r.sections.Eval(r.blend[k], s.alpha - kOwnCoreSlopeWindow, mach).cl) /
+    const double slope = (r.sections.Eval(r.blend[k], s.alpha + kOwnCoreSlopeWindow, s.mach).cl -
+                          r.sections.Eval(r.blend[k], s.alpha - kOwnCoreSlopeWindow, s.mach).cl) /
                          (2.0 * kOwnCoreSlopeWindow);
     own_core_weight_[c] = std::isfinite(slope)
                               ? SmoothStep((slope - kOwnCoreStalledSlope) /
@@ -647,8 +647,8 @@ Section Solver::Evaluate(int c, const Eigen::Vector3d& v_ind) const {
   const double theta =
       r.u.theta0 + r.u.theta1c * std::cos(b.psi) + r.u.theta1s * std::sin(b.psi) + r.twist[k];
   s.alpha = theta - std::atan2(s.up, s.ut);
-  const Airfoil::Coeffs co =
-      r.sections.Eval(r.blend[k], s.alpha, s.u / spec_.flight.speed_of_sound_m_s);
+  s.mach = s.u / spec_.flight.speed_of_sound_m_s;
+  const Airfoil::Coeffs co = r.sections.Eval(r.blend[k], s.alpha, s.mach);
   s.cl = co.cl;
   s.cd = co.cd;
   s.dcl = co.dcl_dalpha;
