@@ -29,12 +29,6 @@ constexpr size_t kMaxRecent = 1024;
 
 void WorkerPool::Deferred::Run() {
   for (auto& c : calls) c();
-  for (Sending& s : sends) {
-    if (s.on_dispatch) s.on_dispatch(s.info, s.attempt);
-    // A failed write means the stream is going away; its session will call
-    // Unregister, which puts the task back in the queue.
-    s.send(s.message);
-  }
 }
 
 WorkerPool::WorkerPool(WorkerPoolOptions options) : options_(options) {
@@ -44,10 +38,58 @@ WorkerPool::WorkerPool(WorkerPoolOptions options) : options_(options) {
 WorkerPool::~WorkerPool() {
   Shutdown();
   if (monitor_.joinable()) monitor_.join();
+  // Another thread may still be running the last batches.
+  core::MutexLock lock(&mu_);
+  mu_.Wait(ran_cv_, [this]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+    return !running_ready_ && ready_.empty();
+  });
+}
+
+void WorkerPool::SendLocked(const SendFn& send, const v1::CoordinatorMessage& m) {
+  // A failed write means the stream is going away; its session will call
+  // Unregister, which puts the task back in the queue.
+  (void)send(m);
+}
+
+uint64_t WorkerPool::QueueLocked(Deferred d) {
+  if (d.calls.empty()) return 0;
+  ready_.push_back(std::move(d));
+  return ++queued_batches_;
+}
+
+void WorkerPool::RunReady(uint64_t ticket) {
+  if (ticket == 0) return;  // nothing to run
+  mu_.Lock();
+  if (running_ready_) {
+    // Called from a callback: the loop below runs this batch next. Another
+    // thread is running them: this returns once they include this one.
+    if (runner_ != std::this_thread::get_id()) {
+      mu_.Wait(ran_cv_,
+               [&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return ran_batches_ >= ticket; });
+    }
+    mu_.Unlock();
+    return;
+  }
+  running_ready_ = true;
+  runner_ = std::this_thread::get_id();
+  while (!ready_.empty()) {
+    Deferred d = std::move(ready_.front());
+    ready_.pop_front();
+    mu_.Unlock();
+    d.Run();
+    mu_.Lock();
+    ++ran_batches_;
+    ran_cv_.notify_all();
+  }
+  running_ready_ = false;
+  runner_ = std::thread::id();
+  ran_cv_.notify_all();  // under the lock: the destructor may be waiting for this
+  mu_.Unlock();
 }
 
 int64_t WorkerPool::Register(const v1::WorkerHello& hello, const std::string& peer, SendFn send,
                              std::function<void()> drop, const std::string& credential) {
+  uint64_t ticket = 0;  // its callbacks' batch (RunReady)
   Deferred d;
   int64_t id;
   {
@@ -126,9 +168,10 @@ int64_t WorkerPool::Register(const v1::WorkerHello& hello, const std::string& pe
               {"held", hello.held_size()},
               {"build", hello.build_id()}});
     MatchLocked(d);
+    ticket = QueueLocked(std::move(d));
   }
   cv_.notify_all();
-  d.Run();
+  RunReady(ticket);
   return id;
 }
 
@@ -294,7 +337,7 @@ void WorkerPool::OnUnmatchedResultLocked(Worker& w, const v1::EvaluationResult& 
     if (!other.busy || !same(other.current.task.assignment) || !dispatched_to_it(other.current)) {
       continue;
     }
-    d.sends.push_back({other.send, CancellationOf(other), other.info, 0, nullptr});
+    SendLocked(other.send, CancellationOf(other));
     Queued q = std::move(other.current);
     other.busy = false;
     other.current = Queued{};
@@ -318,6 +361,7 @@ void WorkerPool::OnUnmatchedResultLocked(Worker& w, const v1::EvaluationResult& 
 }
 
 void WorkerPool::Unregister(int64_t worker_id) {
+  uint64_t ticket = 0;  // its callbacks' batch (RunReady)
   Deferred d;
   {
     core::MutexLock lock(&mu_);
@@ -331,8 +375,9 @@ void WorkerPool::Unregister(int64_t worker_id) {
     if (it->second.busy) EndAttemptLocked(it->second, "lost", "worker stream ended", d);
     workers_.erase(it);
     MatchLocked(d);
+    ticket = QueueLocked(std::move(d));
   }
-  d.Run();
+  RunReady(ticket);
 }
 
 WorkerPool::Worker* WorkerPool::HeardFromLocked(int64_t worker_id) {
@@ -348,6 +393,7 @@ void WorkerPool::OnHeartbeat(int64_t worker_id) {
 }
 
 void WorkerPool::OnDrain(int64_t worker_id, const v1::Drain& drain) {
+  uint64_t ticket = 0;  // its callbacks' batch (RunReady)
   Deferred d;
   {
     core::MutexLock lock(&mu_);
@@ -372,14 +418,16 @@ void WorkerPool::OnDrain(int64_t worker_id, const v1::Drain& drain) {
                        d);
     }
     MatchLocked(d);
+    ticket = QueueLocked(std::move(d));
   }
-  d.Run();
+  RunReady(ticket);
 }
 
 void WorkerPool::OnWorkerExited(const std::string& name, const std::string& how) {
-  std::vector<std::pair<std::function<void(const AttemptEnd&)>, AttemptEnd>> again;
+  uint64_t ticket = 0;  // its callbacks' batch (RunReady)
   {
     core::MutexLock lock(&mu_);
+    Deferred d;
     if (exits_.size() >= kMaxRecent) exits_.erase(exits_.begin());
     exits_[name] = {how, Clock::now()};
     for (auto it = losses_.begin(); it != losses_.end();) {
@@ -388,14 +436,16 @@ void WorkerPool::OnWorkerExited(const std::string& name, const std::string& how)
         continue;
       }
       it->end.message += "; worker " + how;
-      again.emplace_back(std::move(it->on_attempt), std::move(it->end));
+      d.calls.push_back([cb = std::move(it->on_attempt), end = std::move(it->end)] { cb(end); });
       it = losses_.erase(it);
     }
+    ticket = QueueLocked(std::move(d));
   }
-  for (auto& [cb, end] : again) cb(end);
+  RunReady(ticket);
 }
 
 void WorkerPool::OnResult(int64_t worker_id, const v1::EvaluationResult& result) {
+  uint64_t ticket = 0;  // its callbacks' batch (RunReady)
   Deferred d;
   {
     core::MutexLock lock(&mu_);
@@ -430,11 +480,13 @@ void WorkerPool::OnResult(int64_t worker_id, const v1::EvaluationResult& result)
           [cb = std::move(q.task.on_done), result, info = w.info] { cb(result, info); });
     }
     MatchLocked(d);
+    ticket = QueueLocked(std::move(d));
   }
-  d.Run();
+  RunReady(ticket);
 }
 
 void WorkerPool::Submit(EvalTask task) {
+  uint64_t ticket = 0;  // its callbacks' batch (RunReady)
   Deferred d;
   {
     core::MutexLock lock(&mu_);
@@ -453,8 +505,9 @@ void WorkerPool::Submit(EvalTask task) {
       SubmitLocked(std::move(q), d);
       MatchLocked(d);
     }
+    ticket = QueueLocked(std::move(d));
   }
-  d.Run();
+  RunReady(ticket);
 }
 
 bool WorkerPool::MayReattach(const Queued& q, const v1::WorkerInfo& w) {
@@ -509,10 +562,10 @@ void WorkerPool::SubmitLocked(Queued q, Deferred& d) {
 }
 
 void WorkerPool::CancelJob(const std::string& job_id) {
-  Deferred d;
-  std::vector<std::pair<SendFn, v1::CoordinatorMessage>> cancels;
+  uint64_t ticket = 0;  // its callbacks' batch (RunReady)
   {
     core::MutexLock lock(&mu_);
+    Deferred d;
     cancelled_jobs_.insert(job_id);
     for (auto it = queue_.begin(); it != queue_.end();) {
       if (it->task.job_id == job_id) {
@@ -536,14 +589,14 @@ void WorkerPool::CancelJob(const std::string& job_id) {
     }
     for (auto& [id, w] : workers_) {
       if (w.busy && w.current.task.job_id == job_id) {
-        cancels.emplace_back(w.send, CancellationOf(w));
+        SendLocked(w.send, CancellationOf(w));
         EndAttemptLocked(w, "cancelled", "job cancelled", d);
       }
     }
     MatchLocked(d);
+    ticket = QueueLocked(std::move(d));
   }
-  for (auto& [send, m] : cancels) send(m);
-  d.Run();
+  RunReady(ticket);
 }
 
 void WorkerPool::ForgetJob(const std::string& job_id) {
@@ -552,6 +605,7 @@ void WorkerPool::ForgetJob(const std::string& job_id) {
 }
 
 void WorkerPool::Shutdown() {
+  uint64_t ticket = 0;  // its callbacks' batch (RunReady)
   Deferred d;
   {
     core::MutexLock lock(&mu_);
@@ -573,9 +627,10 @@ void WorkerPool::Shutdown() {
     for (auto& [id, w] : workers_) {
       if (w.busy) EndAttemptLocked(w, "cancelled", "trimd is shutting down", d);
     }
+    ticket = QueueLocked(std::move(d));
   }
   cv_.notify_all();
-  d.Run();
+  RunReady(ticket);
 }
 
 std::vector<v1::WorkerInfo> WorkerPool::Workers() {
@@ -651,14 +706,15 @@ void WorkerPool::MatchLocked(Deferred& d) {
       w.dispatched_us = NowUs();
       w.info.set_busy(true);
       w.info.set_evaluation_id(w.current.task.assignment.evaluation_id());
-      Sending s;
-      s.send = w.send;
-      *s.message.mutable_assignment() = w.current.task.assignment;
-      s.message.mutable_assignment()->set_attempt(w.current.attempts);
-      s.info = w.info;
-      s.attempt = w.current.attempts;
-      s.on_dispatch = w.current.task.on_dispatch;
-      d.sends.push_back(std::move(s));
+      v1::CoordinatorMessage m;
+      *m.mutable_assignment() = w.current.task.assignment;
+      m.mutable_assignment()->set_attempt(w.current.attempts);
+      SendLocked(w.send, m);
+      if (w.current.task.on_dispatch) {
+        d.calls.push_back([cb = w.current.task.on_dispatch, info = w.info, a = w.current.attempts] {
+          cb(info, a);
+        });
+      }
       break;
     }
   }
@@ -672,8 +728,8 @@ void WorkerPool::Monitor() {
     if (shutdown_) break;
     const auto now = Clock::now();
     Deferred d;
+    uint64_t ticket = 0;
     std::vector<std::function<void()>> drops;
-    std::vector<std::pair<SendFn, v1::CoordinatorMessage>> cancels;
     for (auto& [id, w] : workers_) {
       if (now - w.last_seen > options_.heartbeat_timeout && w.drop) {
         drops.push_back(w.drop);  // its session then unregisters it
@@ -681,7 +737,7 @@ void WorkerPool::Monitor() {
         continue;
       }
       if (w.busy && now - w.started > w.current.task.deadline) {
-        cancels.emplace_back(w.send, CancellationOf(w));
+        SendLocked(w.send, CancellationOf(w));
         EndAttemptLocked(w, "deadline",
                          absl::StrCat("no result within ", w.current.task.deadline.count(), " ms"),
                          d);
@@ -691,7 +747,7 @@ void WorkerPool::Monitor() {
         v1::CoordinatorMessage m;
         m.mutable_cancellation()->set_evaluation_id(w.unclaimed->evaluation_id());
         m.mutable_cancellation()->set_attempt(w.unclaimed->attempt());
-        cancels.emplace_back(w.send, std::move(m));
+        SendLocked(w.send, m);
         w.unclaimed.reset();
         w.info.set_busy(false);
         w.info.clear_evaluation_id();
@@ -719,10 +775,10 @@ void WorkerPool::Monitor() {
       it = now - it->second.second > kExplainWindow ? exits_.erase(it) : std::next(it);
     }
     MatchLocked(d);
+    ticket = QueueLocked(std::move(d));
     mu_.Unlock();
     for (auto& drop : drops) drop();
-    for (auto& [send, m] : cancels) send(m);
-    d.Run();
+    RunReady(ticket);
     mu_.Lock();
   }
   mu_.Unlock();

@@ -20,7 +20,11 @@
 // dispatched again; a held result arriving before its task is submitted is
 // kept for that long, and a held run that no task claims is cancelled after
 // it. A result of an earlier dispatch of an evaluation still in the pool
-// (queued, or dispatched again elsewhere) completes it. Thread-safe.
+// (queued, or dispatched again elsewhere) completes it. Thread-safe: the
+// callbacks of EvalTask run one at a time, without pool locks held, in the
+// order the pool decided them, possibly on another caller's thread; a call
+// returns once the callbacks it caused have run (except when made from a
+// callback, when they run next).
 #pragma once
 
 #include <chrono>
@@ -105,9 +109,10 @@ class WorkerPool {
   explicit WorkerPool(WorkerPoolOptions options = {});
   ~WorkerPool();
 
-  // A worker said hello. `drop` ends its stream (used when its heartbeats
-  // stop); `credential` names the credential it connected with. Returns its
-  // id in the pool.
+  // A worker said hello. `send` queues a message on its stream; it is called
+  // with the pool's lock held, so it must not block or call into the pool.
+  // `drop` ends its stream (used when its heartbeats stop); `credential`
+  // names the credential it connected with. Returns its id in the pool.
   int64_t Register(const v1::WorkerHello& hello, const std::string& peer, SendFn send,
                    std::function<void()> drop, const std::string& credential = "");
   // The worker's stream ended: its evaluation (if any) is queued again.
@@ -189,19 +194,26 @@ class WorkerPool {
     v1::WorkerInfo worker;
     Clock::time_point until;
   };
-  struct Sending {
-    SendFn send;
-    v1::CoordinatorMessage message;
-    v1::WorkerInfo info;
-    int attempt;
-    std::function<void(const v1::WorkerInfo&, int)> on_dispatch;
-  };
-  // Work to run after the lock is released.
+  // A critical section's task callbacks, queued in ready_ before the section
+  // ends and run after the lock is released (RunReady).
   struct Deferred {
-    std::vector<Sending> sends;
     std::vector<std::function<void()>> calls;
     void Run();
   };
+  // Sends `m` to a worker with the lock held, so each worker gets its
+  // messages in the order the pool decided them (an assignment before its
+  // cancellation). SendFn only queues the message on the worker's stream.
+  static void SendLocked(const SendFn& send, const v1::CoordinatorMessage& m);
+  // Queues a critical section's callbacks behind those of earlier ones;
+  // returns their ticket for RunReady (0: there were none).
+  uint64_t QueueLocked(Deferred d) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // Runs the queued batches in the order their critical sections ran, one
+  // thread at a time, and returns when batch `ticket` has run: on this
+  // thread, or on the one already running them (then this waits). From a
+  // callback it returns at once: its batch runs after the current one. So a
+  // dispatch's on_dispatch comes before anything a later section decided
+  // about it (on_attempt, on_done), whichever thread decided it.
+  void RunReady(uint64_t ticket) ABSL_LOCKS_EXCLUDED(mu_);
 
   void MatchLocked(Deferred& d) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // Whether worker `w` may take over `q`'s dispatch from before a restart:
@@ -264,6 +276,13 @@ class WorkerPool {
   std::map<std::string, std::pair<std::string, Clock::time_point>> exits_ ABSL_GUARDED_BY(mu_);
   // Their later submissions fail at once.
   std::set<std::string> cancelled_jobs_ ABSL_GUARDED_BY(mu_);
+  // See RunReady.
+  std::deque<Deferred> ready_ ABSL_GUARDED_BY(mu_);
+  bool running_ready_ ABSL_GUARDED_BY(mu_) = false;
+  std::thread::id runner_ ABSL_GUARDED_BY(mu_);  // the thread running them
+  uint64_t queued_batches_ ABSL_GUARDED_BY(mu_) = 0;
+  uint64_t ran_batches_ ABSL_GUARDED_BY(mu_) = 0;
+  std::condition_variable ran_cv_;  // a batch ran, or the runner stopped
   int64_t next_id_ ABSL_GUARDED_BY(mu_) = 1;
   bool shutdown_ ABSL_GUARDED_BY(mu_) = false;
   std::thread monitor_;

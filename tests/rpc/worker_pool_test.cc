@@ -7,11 +7,13 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "core/model_catalogue.h"
@@ -564,6 +566,92 @@ TEST(WorkerPoolTest, AnEarlierDispatchsResultEndsAnEvaluationDispatchedAgain) {
   EXPECT_THAT(second.cancelled, ElementsAre(std::make_pair(std::string("JOB-1"), 2)));
   EXPECT_THAT(ended.outcomes, ElementsAre("lost", "cancelled", "done"));
   EXPECT_FALSE(Find(pool, "second")->busy());
+}
+
+// A dispatch's assignment and callback come before what a later decision
+// about it causes, also when that decision is taken on another thread while
+// the dispatch's callback is still running (a store write): here a worker
+// reconnecting after a trimd restart delivers the result of the evaluation
+// just dispatched to another idle worker. That worker must get the
+// assignment before its cancellation (or it runs the evaluation again), and
+// the evaluation's record must end done, not dispatched.
+TEST(WorkerPoolTest, ADispatchIsRecordedAndSentBeforeAnotherThreadEndsIt) {
+  WorkerPool pool;
+  std::mutex mu;
+  std::condition_variable cv;
+  bool in_on_dispatch = false, released = false;
+  std::vector<std::string> events;  // callbacks and messages, in order
+  auto record = [&](const std::string& event) {
+    std::lock_guard lock(mu);
+    events.push_back(event);
+    cv.notify_all();
+  };
+
+  v1::WorkerHello idle;
+  idle.set_name("idle");
+  idle.add_models("analytic");
+  (*idle.mutable_model_revisions())["analytic"] = core::kAnalyticModelRevision;
+  pool.Register(
+      idle, "peer",
+      [&](const v1::CoordinatorMessage& m) {
+        if (m.has_assignment()) record("idle: assignment " + m.assignment().evaluation_id());
+        if (m.has_cancellation()) record("idle: cancellation " + m.cancellation().evaluation_id());
+        return true;
+      },
+      [] {}, "workers");
+
+  Outcome out;
+  EvalTask task = Task("JOB-1", "analytic", &out);
+  task.assignment.set_content_key("key-JOB-1");
+  task.on_dispatch = [&](const v1::WorkerInfo& w, int attempt) {
+    std::unique_lock lock(mu);
+    in_on_dispatch = true;
+    cv.notify_all();
+    // Bounded: the old order (the other thread's callbacks inline) does not
+    // wait for this one, so it never needs the timeout.
+    cv.wait_for(lock, std::chrono::seconds(30), [&] { return released; });
+    events.push_back("dispatched to " + w.name() + " attempt " + std::to_string(attempt));
+  };
+  task.on_attempt = [&](const AttemptEnd& end) {
+    record("attempt " + end.outcome + " on " + end.worker.name());
+  };
+  const auto done = std::move(task.on_done);
+  task.on_done = [&, done](absl::StatusOr<v1::EvaluationResult> r, const v1::WorkerInfo& w) {
+    record("done by " + w.name());
+    done(std::move(r), w);
+  };
+  std::thread submitter([&] { pool.Submit(std::move(task)); });
+  {
+    std::unique_lock lock(mu);
+    ASSERT_TRUE(cv.wait_for(lock, std::chrono::seconds(30), [&] { return in_on_dispatch; }));
+  }
+
+  // Meanwhile: the worker it ran on before the restart delivers it, and the
+  // pool cancels the new dispatch (sent with the pool's lock held).
+  RecordingWorker back;
+  back.held = {Held("JOB-1", 1, true)};
+  std::thread deliverer([&] {
+    back.Connect(pool, "back");
+    pool.OnResult(back.id, KeyedResult("JOB-1", 1, true));
+  });
+  {
+    std::unique_lock lock(mu);
+    ASSERT_TRUE(cv.wait_for(lock, std::chrono::seconds(30), [&] {
+      return std::count(events.begin(), events.end(), "idle: cancellation JOB-1") > 0;
+    }));
+    released = true;
+  }
+  cv.notify_all();
+  submitter.join();
+  deliverer.join();
+
+  std::lock_guard lock(mu);
+  EXPECT_THAT(events, ElementsAre("idle: assignment JOB-1", "idle: cancellation JOB-1",
+                                  "dispatched to idle attempt 1", "attempt cancelled on idle",
+                                  "attempt done on back", "done by back"));
+  ASSERT_TRUE(out.result.has_value());
+  EXPECT_TRUE(out.result->ok()) << out.result->status();
+  EXPECT_EQ(out.worker, "back");
 }
 
 // A lost dispatch's attempt says how its worker's process ended (trimd's
