@@ -13,7 +13,8 @@
 // span panels, time step: the resolution study of docs/validation.md): the model's loads (the
 // mean of the last `average_revolutions` when not periodic) and the mean of the last `avg`
 // revolutions (default and model option average_revolutions) with its standard error. Keys: ranks,
-// theta0, theta1c, theta1s, shaft (deg), speed (m/s, the case's flight speed), blades, dpsi (deg),
+// theta0, theta1c, theta1s, shaft (deg), speed (m/s, the case's flight speed), airfoil (linear: no
+// stall, lift slope 5.73 per rad, cd0 0.008, instead of the case's NACA 0012), blades, dpsi (deg),
 // panels, spacing (uniform|cosine), wake, far (revolutions), betz (0|1), maxrev, minrev, tol,
 // core (vatistas|lamb_oseen), near (deg), rc, rcr, owncore (0|1: panel_core_at_own_blade),
 // free, delta, relax, ctol, maxit, avg (study).
@@ -129,6 +130,13 @@ int Diagnose(int argc, char** argv) {
       u[0].shaft = v * d;
     else if (k == "speed")
       c.flight.speed_m_s = v;
+    else if (k == "airfoil" && vs == "linear")  // no stall: lift slope 5.73 /rad, cd0 0.008
+      for (RotorSpec& r : c.rotors) {
+        r.airfoil = AirfoilSpec{};
+        r.airfoil.kind = AirfoilSpec::Kind::kLinear;
+        r.airfoil.lift_slope_per_rad = 5.73;
+        r.airfoil.cd0 = 0.008;
+      }
     else if (k == "blades")
       c.rotors[0].blades = static_cast<int>(v);
     else if (k == "dpsi")
