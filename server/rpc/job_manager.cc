@@ -424,18 +424,16 @@ absl::Status JobManager::Watch(const std::string& id,
     emit(fin);
     return absl::OkStatus();
   }
-  size_t next;  // into s->events, or into s->summary_events when summary_only
+  // Replay the job's events from its start, then follow live ones.
+  size_t next = 0;  // into s->events, or into s->summary_events when summary_only
+  v1::JobEvent snap;
   {
     core::MutexLock lock(&s->mu);
-    v1::JobEvent snap;
     snap.set_kind(v1::JobEvent::KIND_SNAPSHOT);
     snap.set_job_id(id);
     *snap.mutable_job() = s->job;
     snap.set_evaluations_done(s->done);
     snap.set_evaluations_in_flight(s->in_flight);
-    // Replay the job's events from its start, then follow live ones.
-    next = 0;
-    if (!emit(snap)) return absl::OkStatus();
     if (!summary_only) ++s->full_watchers;
   }
   struct Leave {  // the watcher count follows every way out
@@ -447,6 +445,9 @@ absl::Status JobManager::Watch(const std::string& id,
       --s->full_watchers;
     }
   } leave{s.get(), !summary_only};
+  // Sent without the job's lock, as every event is: a client that does not
+  // read holds up its own watch only, not the job's evaluations.
+  if (!emit(snap)) return absl::OkStatus();
   while (true) {
     std::vector<v1::JobEvent> batch;
     bool finished;

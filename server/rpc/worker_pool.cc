@@ -38,10 +38,11 @@ WorkerPool::WorkerPool(WorkerPoolOptions options) : options_(options) {
 WorkerPool::~WorkerPool() {
   Shutdown();
   if (monitor_.joinable()) monitor_.join();
-  // Another thread may still be running the last batches.
+  // Another thread may still be running the last batches, or waiting for
+  // its own to run.
   core::MutexLock lock(&mu_);
   mu_.Wait(ran_cv_, [this]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
-    return !running_ready_ && ready_.empty();
+    return in_run_ready_ == 0 && ready_.empty();
   });
 }
 
@@ -60,29 +61,41 @@ uint64_t WorkerPool::QueueLocked(Deferred d) {
 void WorkerPool::RunReady(uint64_t ticket) {
   if (ticket == 0) return;  // nothing to run
   mu_.Lock();
-  if (running_ready_) {
-    // Called from a callback: the loop below runs this batch next. Another
-    // thread is running them: this returns once they include this one.
-    if (runner_ != std::this_thread::get_id()) {
-      mu_.Wait(ran_cv_,
-               [&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return ran_batches_ >= ticket; });
-    }
+  if (running_ready_ && runner_ == std::this_thread::get_id()) {
+    // Called from a callback: the loop below runs this batch later.
     mu_.Unlock();
     return;
   }
-  running_ready_ = true;
-  runner_ = std::this_thread::get_id();
-  while (!ready_.empty()) {
-    Deferred d = std::move(ready_.front());
-    ready_.pop_front();
-    mu_.Unlock();
-    d.Run();
-    mu_.Lock();
-    ++ran_batches_;
+  ++in_run_ready_;
+  while (ran_batches_ < ticket) {
+    if (running_ready_) {
+      waiting_tickets_.insert(ticket);
+      mu_.Wait(ran_cv_, [&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+        return ran_batches_ >= ticket || !running_ready_;
+      });
+      waiting_tickets_.erase(waiting_tickets_.find(ticket));
+      continue;  // run, or the runner handed over
+    }
+    // This thread runs the batches up to its own, and then on while no other
+    // caller waits for a later one (it would take over): so each caller runs
+    // about its own batches, and none queued is left without a runner.
+    running_ready_ = true;
+    runner_ = std::this_thread::get_id();
+    while (!ready_.empty() && (ran_batches_ < ticket || waiting_tickets_.empty() ||
+                               *waiting_tickets_.rbegin() <= ran_batches_)) {
+      Deferred d = std::move(ready_.front());
+      ready_.pop_front();
+      mu_.Unlock();
+      d.Run();
+      mu_.Lock();
+      ++ran_batches_;
+      ran_cv_.notify_all();
+    }
+    running_ready_ = false;
+    runner_ = std::thread::id();
     ran_cv_.notify_all();
   }
-  running_ready_ = false;
-  runner_ = std::thread::id();
+  --in_run_ready_;
   ran_cv_.notify_all();  // under the lock: the destructor may be waiting for this
   mu_.Unlock();
 }

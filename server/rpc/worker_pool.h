@@ -24,7 +24,7 @@
 // callbacks of EvalTask run one at a time, without pool locks held, in the
 // order the pool decided them, possibly on another caller's thread; a call
 // returns once the callbacks it caused have run (except when made from a
-// callback, when they run next).
+// callback: they run later, in order).
 #pragma once
 
 #include <chrono>
@@ -208,11 +208,13 @@ class WorkerPool {
   // returns their ticket for RunReady (0: there were none).
   uint64_t QueueLocked(Deferred d) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // Runs the queued batches in the order their critical sections ran, one
-  // thread at a time, and returns when batch `ticket` has run: on this
-  // thread, or on the one already running them (then this waits). From a
-  // callback it returns at once: its batch runs after the current one. So a
-  // dispatch's on_dispatch comes before anything a later section decided
-  // about it (on_attempt, on_done), whichever thread decided it.
+  // thread at a time, and returns when batch `ticket` has run: this thread
+  // runs them unless another one is (then it waits, and takes over if that
+  // one stops first); a runner stops after its own batch when another caller
+  // waits for a later one. From a callback it returns at once, and the batch
+  // runs after those queued before it. So a dispatch's on_dispatch comes
+  // before anything a later section decided about it (on_attempt, on_done),
+  // whichever thread decided it.
   void RunReady(uint64_t ticket) ABSL_LOCKS_EXCLUDED(mu_);
 
   void MatchLocked(Deferred& d) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
@@ -282,7 +284,9 @@ class WorkerPool {
   std::thread::id runner_ ABSL_GUARDED_BY(mu_);  // the thread running them
   uint64_t queued_batches_ ABSL_GUARDED_BY(mu_) = 0;
   uint64_t ran_batches_ ABSL_GUARDED_BY(mu_) = 0;
-  std::condition_variable ran_cv_;  // a batch ran, or the runner stopped
+  std::multiset<uint64_t> waiting_tickets_ ABSL_GUARDED_BY(mu_);  // of waiting callers
+  int in_run_ready_ ABSL_GUARDED_BY(mu_) = 0;  // threads in RunReady (the destructor waits)
+  std::condition_variable ran_cv_;             // a batch ran, a runner stopped, a thread left
   int64_t next_id_ ABSL_GUARDED_BY(mu_) = 1;
   bool shutdown_ ABSL_GUARDED_BY(mu_) = false;
   std::thread monitor_;

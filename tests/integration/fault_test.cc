@@ -267,7 +267,10 @@ TEST_F(FaultTest, KilledWorkerMidEvaluationIsRetriedAndTheJobConverges) {
   const v1::Job job = Watch(id, [&](const v1::JobEvent& e) {
     if (killed.empty() && e.kind() == v1::JobEvent::KIND_EVALUATION_DISPATCHED) {
       killed = e.evaluation().worker();
-      kill(-workers_.at(killed)->pid(), SIGKILL);  // mpirun and its ranks
+      // mpirun and its ranks at once (a rank in a process group of its own
+      // would otherwise outlive mpirun for about a second, and might finish
+      // its evaluation first).
+      SignalTree(workers_.at(killed)->pid(), SIGKILL);
     }
     return true;
   });

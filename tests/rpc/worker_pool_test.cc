@@ -1,7 +1,7 @@
 // WorkerPool: which models a worker is sent, by name and by built-in model
-// revision (core/model_catalogue.h). Sends run on the calling thread
-// (after the pool's lock is released), so each check follows the call that
-// caused it without waiting.
+// revision (core/model_catalogue.h). Messages are sent during the call that
+// decides them, and a call returns once the callbacks it caused have run, so
+// each check follows the call that caused it without waiting.
 #include "server/rpc/worker_pool.h"
 
 #include <gmock/gmock.h>
@@ -621,9 +621,10 @@ TEST(WorkerPoolTest, ADispatchIsRecordedAndSentBeforeAnotherThreadEndsIt) {
     done(std::move(r), w);
   };
   std::thread submitter([&] { pool.Submit(std::move(task)); });
+  bool entered;
   {
     std::unique_lock lock(mu);
-    ASSERT_TRUE(cv.wait_for(lock, std::chrono::seconds(30), [&] { return in_on_dispatch; }));
+    entered = cv.wait_for(lock, std::chrono::seconds(30), [&] { return in_on_dispatch; });
   }
 
   // Meanwhile: the worker it ran on before the restart delivers it, and the
@@ -634,16 +635,19 @@ TEST(WorkerPoolTest, ADispatchIsRecordedAndSentBeforeAnotherThreadEndsIt) {
     back.Connect(pool, "back");
     pool.OnResult(back.id, KeyedResult("JOB-1", 1, true));
   });
+  bool cancelled;
   {
     std::unique_lock lock(mu);
-    ASSERT_TRUE(cv.wait_for(lock, std::chrono::seconds(30), [&] {
+    cancelled = cv.wait_for(lock, std::chrono::seconds(30), [&] {
       return std::count(events.begin(), events.end(), "idle: cancellation JOB-1") > 0;
-    }));
+    });
     released = true;
   }
   cv.notify_all();
   submitter.join();
   deliverer.join();
+  ASSERT_TRUE(entered);
+  ASSERT_TRUE(cancelled);
 
   std::lock_guard lock(mu);
   EXPECT_THAT(events, ElementsAre("idle: assignment JOB-1", "idle: cancellation JOB-1",
@@ -652,6 +656,39 @@ TEST(WorkerPoolTest, ADispatchIsRecordedAndSentBeforeAnotherThreadEndsIt) {
   ASSERT_TRUE(out.result.has_value());
   EXPECT_TRUE(out.result->ok()) << out.result->status();
   EXPECT_EQ(out.worker, "back");
+}
+
+// A callback that calls into the pool (a joined evaluation whose leader
+// failed dispatches itself from its on_done) does not wait for its own
+// batch: that runs after the current one, before the outer call returns.
+TEST(WorkerPoolTest, ACallbackMaySubmitAndItsCallbacksRunBeforeTheCallReturns) {
+  WorkerPool pool;
+  RecordingWorker w;
+  w.Connect(pool, "w");
+  std::vector<std::string> events;
+  Outcome first, second;
+  EvalTask next = Task("JOB-2", "analytic", &second);
+  next.on_dispatch = [&](const v1::WorkerInfo& info, int attempt) {
+    events.push_back("JOB-2 dispatched to " + info.name() + " attempt " + std::to_string(attempt));
+  };
+  EvalTask task = Task("JOB-1", "analytic", &first);
+  const auto done = std::move(task.on_done);
+  task.on_done = [&, done](absl::StatusOr<v1::EvaluationResult> r, const v1::WorkerInfo& info) {
+    done(std::move(r), info);
+    events.push_back("JOB-1 done");
+    pool.Submit(std::move(next));
+    events.push_back("JOB-2 submitted");
+  };
+  pool.Submit(std::move(task));
+  ASSERT_EQ(w.Count(), 1u);
+  pool.OnResult(w.id, Result("JOB-1", 1, true));
+  EXPECT_THAT(events,
+              ElementsAre("JOB-1 done", "JOB-2 submitted", "JOB-2 dispatched to w attempt 1"));
+  ASSERT_EQ(w.Count(), 2u);
+  EXPECT_EQ(w.received[1].first, "JOB-2");
+  pool.OnResult(w.id, Result("JOB-2", 1, true));
+  ASSERT_TRUE(second.result.has_value());
+  EXPECT_TRUE(second.result->ok()) << second.result->status();
 }
 
 // A lost dispatch's attempt says how its worker's process ended (trimd's
